@@ -1,0 +1,3 @@
+//! An embedded classical planner: grounding by reachability, heuristic search, plan validation.
+
+pub mod validate;

@@ -1,0 +1,1 @@
+//! Plan validation: replays a plan on the lifted task step by step.

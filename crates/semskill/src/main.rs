@@ -1,0 +1,2 @@
+//! The semskill command line.
+fn main() {}

@@ -1,0 +1,68 @@
+//! The `semskill-demo` v1 recording format: the types perception writes and semskill reads.
+//!
+//! See `docs/formats.md` (and FORMATS.md of the spec). All poses are in the world frame,
+//! metres and unit quaternions.
+
+use geom::Pose;
+use std::collections::BTreeMap;
+
+/// The first line of a recording.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Header {
+    /// Node id of the (single) gripper.
+    pub gripper_id: String,
+    /// Static places on the table, in file order.
+    pub spots: Vec<SpotDecl>,
+    /// Object classes that may appear, by name.
+    pub classes: BTreeMap<String, ClassDecl>,
+    /// Informative robot model name.
+    pub robot: Option<String>,
+}
+
+/// A spot of the header: a pose on the table surface (z up) and a footprint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpotDecl {
+    pub id: String,
+    pub world_from_spot: Pose,
+    /// Footprint along the spot's x and y axes, metres.
+    pub size_m: [f64; 2],
+}
+
+/// An object class of the header.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClassDecl {
+    /// Bounding-box size along the object's x, y, z axes, metres.
+    pub size_m: [f64; 3],
+}
+
+/// The teacher's buttons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Event {
+    Start,
+    Stop,
+    Waypoint,
+    Gripper,
+}
+
+/// One perceived object in a frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectObs {
+    pub id: String,
+    pub class: String,
+    /// Pose of the centre of the bounding box.
+    pub world_from_object: Pose,
+}
+
+/// One sensing instant.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Seconds since the recording began; never decreasing.
+    pub t: f64,
+    /// Tool centre point, tool z along the approach direction.
+    pub world_from_gripper: Pose,
+    /// Commanded gripper state now.
+    pub gripper_closed: bool,
+    /// Objects seen in this frame; an absent object was not seen, it has not vanished.
+    pub objects: Vec<ObjectObs>,
+    pub event: Option<Event>,
+}
