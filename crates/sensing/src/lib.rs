@@ -3,6 +3,12 @@
 //! See `docs/formats.md` (and FORMATS.md of the spec). All poses are in the world frame,
 //! metres and unit quaternions.
 
+pub mod ids;
+pub mod noise;
+pub mod reader;
+pub mod synth;
+pub mod writer;
+
 use geom::Pose;
 use std::collections::BTreeMap;
 

@@ -1,0 +1,1 @@
+//! Plans in the IPC format: one `(action arg …)` per line, `;` comments.

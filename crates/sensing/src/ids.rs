@@ -1,0 +1,1 @@
+//! Safe identifiers for names that come from perception or configuration.

@@ -1,0 +1,1 @@
+//! Streaming reader of semskill-demo v1 recordings and scenes.

@@ -1,0 +1,1 @@
+//! Kinematic scripted scenes: noisy demonstrations for tests and examples.

@@ -1,0 +1,1 @@
+//! Writer of semskill-demo v1 recordings (deterministic formatting).
