@@ -1,0 +1,1074 @@
+//! PDDL parser: a hand-written tokenizer over bytes and a recursive-descent reader that checks
+//! names, arities, types and variables as it goes, so every error carries its position.
+//!
+//! The supported fragment is STRIPS with `:typing`, `:negative-preconditions`, `:equality` and
+//! constants. Every construct beyond it is refused with `unsupported requirement :X`, at the
+//! place where it appears.
+
+use std::collections::{HashMap, HashSet};
+
+use crate::ast::*;
+use crate::error::Error;
+
+/// Deeper nesting than this is refused rather than risking the stack on hostile input.
+const MAX_DEPTH: usize = 256;
+
+/// Requirements this parser implements fully.
+const SUPPORTED: &[&str] = &["strips", "typing", "negative-preconditions", "equality"];
+
+/// Requirements often declared by domains that only use the STRIPS fragment: the declaration is
+/// accepted, and each construct they would allow is refused where it appears.
+const ACCEPTED_IF_UNUSED: &[&str] = &[
+    "adl",
+    "conditional-effects",
+    "disjunctive-preconditions",
+    "existential-preconditions",
+    "universal-preconditions",
+    "quantified-preconditions",
+];
+
+/// Parses a domain file. `file` is only used in error messages.
+pub fn parse_domain(text: &str, file: &str) -> std::result::Result<Domain, Error> {
+    Parser::new(text, file).domain()
+}
+
+/// Parses a problem file on its own: syntax, ground goal, no duplicate objects. Names are not
+/// checked against a domain; use [`parse_problem_for_domain`] for that.
+pub fn parse_problem(text: &str, file: &str) -> std::result::Result<Problem, Error> {
+    Parser::new(text, file).problem(None)
+}
+
+/// Parses a problem file and checks it against its domain, with positions: the domain name,
+/// object types, predicates and their arity, and that every name is an object or a constant.
+pub fn parse_problem_for_domain(
+    text: &str,
+    file: &str,
+    domain: &Domain,
+) -> std::result::Result<Problem, Error> {
+    Parser::new(text, file).problem(Some(domain))
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Tok<'a> {
+    Open,
+    Close,
+    Word(&'a str),
+    Eof,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Token<'a> {
+    tok: Tok<'a>,
+    /// Byte offset of the token's first byte.
+    at: usize,
+}
+
+type Result<T> = std::result::Result<T, Error>;
+
+fn is_delimiter(b: u8) -> bool {
+    b.is_ascii_whitespace() || b == b'(' || b == b')' || b == b';'
+}
+
+fn kw(word: &str, keyword: &str) -> bool {
+    word.eq_ignore_ascii_case(keyword)
+}
+
+/// PDDL names: a letter, digit or `_`, then letters, digits, `-` and `_`.
+fn is_name(word: &str) -> bool {
+    let b = word.as_bytes();
+    match b.first() {
+        Some(c) if c.is_ascii_alphanumeric() || *c == b'_' => {}
+        _ => return false,
+    }
+    b.iter()
+        .all(|c| c.is_ascii_alphanumeric() || *c == b'-' || *c == b'_')
+}
+
+fn describe(tok: Tok<'_>) -> String {
+    match tok {
+        Tok::Open => "`(`".to_string(),
+        Tok::Close => "`)`".to_string(),
+        Tok::Word(w) => format!("`{w}`"),
+        Tok::Eof => "end of file".to_string(),
+    }
+}
+
+/// Where variables may appear and which ones are bound.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Place {
+    Precondition,
+    Effect,
+    Goal,
+    Init,
+}
+
+impl Place {
+    fn describe(self) -> &'static str {
+        match self {
+            Place::Precondition => "a precondition",
+            Place::Effect => "an effect",
+            Place::Goal => "the goal",
+            Place::Init => ":init",
+        }
+    }
+}
+
+struct Parser<'a> {
+    text: &'a str,
+    file: &'a str,
+    pos: usize,
+    peeked: Option<Token<'a>>,
+    depth: usize,
+    /// Known type names (with `object`); `None` when types cannot be checked.
+    types: Option<HashSet<String>>,
+    /// Declared predicates with their arity; `None` when they cannot be checked.
+    predicates: Option<HashMap<String, usize>>,
+    /// Names that atoms may mention (constants, plus objects in a problem); `None` = unchecked.
+    names: Option<HashSet<String>>,
+    /// Parameters of the action being read.
+    params: Vec<String>,
+    /// What the action being read is called, for messages.
+    action: String,
+}
+
+impl<'a> Parser<'a> {
+    fn new(text: &'a str, file: &'a str) -> Parser<'a> {
+        Parser {
+            text,
+            file,
+            pos: 0,
+            peeked: None,
+            depth: 0,
+            types: None,
+            predicates: None,
+            names: None,
+            params: Vec::new(),
+            action: String::new(),
+        }
+    }
+
+    // ---- tokens ----
+
+    fn lex(&mut self) -> Token<'a> {
+        let bytes = self.text.as_bytes();
+        loop {
+            while self.pos < bytes.len() && bytes[self.pos].is_ascii_whitespace() {
+                self.pos += 1;
+            }
+            if self.pos < bytes.len() && bytes[self.pos] == b';' {
+                while self.pos < bytes.len() && bytes[self.pos] != b'\n' {
+                    self.pos += 1;
+                }
+                continue;
+            }
+            break;
+        }
+        let at = self.pos;
+        let tok = match bytes.get(at) {
+            None => Tok::Eof,
+            Some(b'(') => {
+                self.pos += 1;
+                self.depth += 1;
+                Tok::Open
+            }
+            Some(b')') => {
+                self.pos += 1;
+                self.depth = self.depth.saturating_sub(1);
+                Tok::Close
+            }
+            Some(_) => {
+                while self.pos < bytes.len() && !is_delimiter(bytes[self.pos]) {
+                    self.pos += 1;
+                }
+                // Delimiters are ASCII, so both ends are character boundaries.
+                Tok::Word(self.text.get(at..self.pos).unwrap_or(""))
+            }
+        };
+        Token { tok, at }
+    }
+
+    fn next(&mut self) -> Token<'a> {
+        match self.peeked.take() {
+            Some(t) => t,
+            None => self.lex(),
+        }
+    }
+
+    fn peek(&mut self) -> Token<'a> {
+        match self.peeked {
+            Some(t) => t,
+            None => {
+                let t = self.lex();
+                self.peeked = Some(t);
+                t
+            }
+        }
+    }
+
+    fn error(&self, at: usize, message: impl Into<String>) -> Error {
+        Error::at(self.file, self.text, at, message)
+    }
+
+    fn unsupported(&self, at: usize, requirement: &str, what: &str) -> Error {
+        self.error(
+            at,
+            format!("unsupported requirement :{requirement} ({what})"),
+        )
+    }
+
+    fn expected(&self, token: Token<'_>, what: &str) -> Error {
+        self.error(
+            token.at,
+            format!("expected {what}, found {}", describe(token.tok)),
+        )
+    }
+
+    fn open(&mut self, what: &str) -> Result<usize> {
+        let t = self.next();
+        match t.tok {
+            Tok::Open => {
+                if self.depth > MAX_DEPTH {
+                    return Err(self.error(t.at, "parentheses nested too deeply"));
+                }
+                Ok(t.at)
+            }
+            _ => Err(self.expected(t, what)),
+        }
+    }
+
+    fn close(&mut self, what: &str) -> Result<()> {
+        let t = self.next();
+        match t.tok {
+            Tok::Close => Ok(()),
+            _ => Err(self.expected(t, what)),
+        }
+    }
+
+    fn peek_is_close(&mut self) -> bool {
+        self.peek().tok == Tok::Close
+    }
+
+    fn word(&mut self, what: &str) -> Result<(&'a str, usize)> {
+        let t = self.next();
+        match t.tok {
+            Tok::Word(w) => Ok((w, t.at)),
+            _ => Err(self.expected(t, what)),
+        }
+    }
+
+    fn keyword(&mut self, keyword: &str) -> Result<usize> {
+        let t = self.next();
+        match t.tok {
+            Tok::Word(w) if kw(w, keyword) => Ok(t.at),
+            _ => Err(self.expected(t, &format!("`{keyword}`"))),
+        }
+    }
+
+    fn name_from(&self, word: &str, at: usize, what: &str) -> Result<String> {
+        if is_name(word) {
+            Ok(word.to_ascii_lowercase())
+        } else {
+            Err(self.error(at, format!("expected {what}, found `{word}`")))
+        }
+    }
+
+    fn name(&mut self, what: &str) -> Result<(String, usize)> {
+        let t = self.next();
+        match t.tok {
+            Tok::Word(w) => Ok((self.name_from(w, t.at, what)?, t.at)),
+            _ => Err(self.expected(t, what)),
+        }
+    }
+
+    /// Skips to the end of file and complains about anything left there.
+    fn end(&mut self, what: &str) -> Result<()> {
+        let t = self.next();
+        match t.tok {
+            Tok::Eof => Ok(()),
+            _ => Err(self.error(
+                t.at,
+                format!("unexpected {} after the end of the {what}", describe(t.tok)),
+            )),
+        }
+    }
+
+    // ---- shared pieces ----
+
+    fn requirements(&mut self) -> Result<Vec<String>> {
+        let mut out = Vec::new();
+        while !self.peek_is_close() {
+            let (w, at) = self.word("a requirement such as `:strips`")?;
+            let Some(bare) = w.strip_prefix(':') else {
+                return Err(self.error(
+                    at,
+                    format!("expected a requirement such as `:strips`, found `{w}`"),
+                ));
+            };
+            let bare = bare.to_ascii_lowercase();
+            if !is_name(&bare) {
+                return Err(self.error(
+                    at,
+                    format!("expected a requirement such as `:strips`, found `{w}`"),
+                ));
+            }
+            if !SUPPORTED.contains(&bare.as_str()) && !ACCEPTED_IF_UNUSED.contains(&bare.as_str()) {
+                return Err(self.error(
+                    at,
+                    format!("unsupported requirement :{bare} (declared in :requirements)"),
+                ));
+            }
+            out.push(bare);
+        }
+        Ok(out)
+    }
+
+    /// A type after `-`: a name or `(either t …)`.
+    fn type_expr(&mut self) -> Result<(Type, usize)> {
+        let t = self.peek();
+        match t.tok {
+            Tok::Word(_) => {
+                let (name, at) = self.name("a type")?;
+                self.check_type(&name, at)?;
+                Ok((Type::Name(name), at))
+            }
+            Tok::Open => {
+                self.open("a type")?;
+                self.keyword("either")?;
+                let mut names = Vec::new();
+                while !self.peek_is_close() {
+                    let (name, at) = self.name("a type")?;
+                    self.check_type(&name, at)?;
+                    names.push(name);
+                }
+                if names.is_empty() {
+                    return Err(self.error(t.at, "`either` needs at least one type"));
+                }
+                self.close("`)`")?;
+                Ok((Type::Either(names), t.at))
+            }
+            _ => Err(self.expected(t, "a type")),
+        }
+    }
+
+    fn check_type(&self, name: &str, at: usize) -> Result<()> {
+        match &self.types {
+            Some(types) if !types.contains(name) => {
+                Err(self.error(at, format!("unknown type `{name}`")))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A typed list up to (not including) its `)`; names are variables when `variables`.
+    /// Returns each item with the byte offset where it appears.
+    fn typed_list(&mut self, variables: bool) -> Result<Vec<(Typed, usize)>> {
+        let what = if variables {
+            "a variable `?x`"
+        } else {
+            "a name"
+        };
+        let mut out: Vec<(Typed, usize)> = Vec::new();
+        let mut untyped_from = 0;
+        loop {
+            let t = self.peek();
+            match t.tok {
+                Tok::Close => break,
+                Tok::Word("-") => {
+                    self.next();
+                    if untyped_from == out.len() {
+                        return Err(self.error(t.at, format!("`-` must follow {what}")));
+                    }
+                    let (ty, _) = self.type_expr()?;
+                    for item in &mut out[untyped_from..] {
+                        item.0.ty = ty.clone();
+                    }
+                    untyped_from = out.len();
+                }
+                Tok::Word(w) => {
+                    self.next();
+                    let name = if variables {
+                        match w.strip_prefix('?') {
+                            Some(v) => self.name_from(v, t.at, what)?,
+                            None => {
+                                return Err(
+                                    self.error(t.at, format!("expected {what}, found `{w}`"))
+                                )
+                            }
+                        }
+                    } else {
+                        self.name_from(w, t.at, what)?
+                    };
+                    out.push((
+                        Typed {
+                            name,
+                            ty: Type::object(),
+                        },
+                        t.at,
+                    ));
+                }
+                _ => return Err(self.expected(t, what)),
+            }
+        }
+        Ok(out)
+    }
+
+    /// A term inside an atom: `?var` or a name, checked against the current scope.
+    fn term(&mut self, word: &str, at: usize, place: Place) -> Result<Term> {
+        if let Some(v) = word.strip_prefix('?') {
+            let v = self.name_from(v, at, "a variable name")?;
+            match place {
+                Place::Goal | Place::Init => Err(self.error(
+                    at,
+                    format!("variable ?{v} in {}: it must be ground", place.describe()),
+                )),
+                Place::Precondition | Place::Effect => {
+                    if self.params.contains(&v) {
+                        Ok(Term::Var(v))
+                    } else {
+                        Err(self.error(
+                            at,
+                            format!("undefined variable ?{v} in action {}", self.action),
+                        ))
+                    }
+                }
+            }
+        } else {
+            let n = self.name_from(word, at, "an object, constant or variable")?;
+            if let Some(names) = &self.names {
+                if !names.contains(&n) {
+                    let kind = if matches!(place, Place::Goal | Place::Init) {
+                        "object"
+                    } else {
+                        "constant"
+                    };
+                    return Err(self.error(at, format!("unknown {kind} `{n}`")));
+                }
+            }
+            Ok(Term::Name(n))
+        }
+    }
+
+    /// The rest of an atom after its `(`: the predicate word is given, reads up to and
+    /// including `)`.
+    fn atom_rest(&mut self, pred_word: &str, pred_at: usize, place: Place) -> Result<Atom> {
+        let predicate = if pred_word == "=" {
+            "=".to_string()
+        } else {
+            self.name_from(pred_word, pred_at, "a predicate")?
+        };
+        let mut args = Vec::new();
+        loop {
+            let t = self.next();
+            match t.tok {
+                Tok::Close => {
+                    break;
+                }
+                Tok::Word(w) => args.push(self.term(w, t.at, place)?),
+                Tok::Open => {
+                    return Err(if predicate == "=" {
+                        self.unsupported(t.at, "numeric-fluents", "a function term in `=`")
+                    } else if predicate == "at" && place == Place::Init {
+                        self.unsupported(t.at, "timed-initial-literals", "`(at TIME …)` in :init")
+                    } else {
+                        self.expected(t, "a term")
+                    });
+                }
+                Tok::Eof => return Err(self.expected(t, "a term or `)`")),
+            }
+        }
+        if predicate == "=" {
+            if args.len() != 2 {
+                return Err(self.error(
+                    pred_at,
+                    format!("`=` takes 2 arguments, found {}", args.len()),
+                ));
+            }
+        } else if let Some(preds) = &self.predicates {
+            match preds.get(&predicate) {
+                None => {
+                    return Err(self.error(pred_at, format!("undeclared predicate `{predicate}`")))
+                }
+                Some(&arity) if arity != args.len() => {
+                    return Err(self.error(
+                        pred_at,
+                        format!(
+                            "predicate `{predicate}` takes {arity} argument{}, found {}",
+                            if arity == 1 { "" } else { "s" },
+                            args.len()
+                        ),
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        Ok(Atom { predicate, args })
+    }
+
+    /// A condition (precondition or goal), flattened into `out`.
+    fn condition(&mut self, out: &mut Vec<Literal>, place: Place) -> Result<()> {
+        self.open("a condition `(…)`")?;
+        let t = self.next();
+        let (w, at) = match t.tok {
+            Tok::Close => {
+                // `()` is the empty conjunction.
+                return Ok(());
+            }
+            Tok::Word(w) => (w, t.at),
+            _ => return Err(self.expected(t, "a predicate or `and`/`not`")),
+        };
+        if kw(w, "and") {
+            while !self.peek_is_close() {
+                self.condition(out, place)?;
+            }
+            return self.close("`)`");
+        }
+        if kw(w, "not") {
+            let inner = self.open("an atom after `not`")?;
+            let t = self.next();
+            let Tok::Word(pw) = t.tok else {
+                return Err(self.expected(t, "a predicate after `(not (`"));
+            };
+            if let Some(req) = condition_construct(pw) {
+                return Err(self.unsupported(
+                    t.at,
+                    req,
+                    &format!(
+                        "`{}` inside `not` in {}",
+                        pw.to_ascii_lowercase(),
+                        place.describe()
+                    ),
+                ));
+            }
+            if kw(pw, "not") || kw(pw, "and") {
+                return Err(self.unsupported(
+                    inner,
+                    "disjunctive-preconditions",
+                    &format!(
+                        "`not` over `{}` in {}",
+                        pw.to_ascii_lowercase(),
+                        place.describe()
+                    ),
+                ));
+            }
+            let atom = self.atom_rest(pw, t.at, place)?;
+            out.push(Literal {
+                positive: false,
+                atom,
+            });
+            return self.close("`)` after the negated atom");
+        }
+        if let Some(req) = condition_construct(w) {
+            return Err(self.unsupported(
+                at,
+                req,
+                &format!("`{}` in {}", w.to_ascii_lowercase(), place.describe()),
+            ));
+        }
+        let atom = self.atom_rest(w, at, place)?;
+        out.push(Literal {
+            positive: true,
+            atom,
+        });
+        Ok(())
+    }
+
+    /// An effect, flattened into `out`.
+    fn effect(&mut self, out: &mut Vec<Literal>) -> Result<()> {
+        self.open("an effect `(…)`")?;
+        let t = self.next();
+        let (w, at) = match t.tok {
+            Tok::Close => {
+                return Ok(());
+            }
+            Tok::Word(w) => (w, t.at),
+            _ => return Err(self.expected(t, "a predicate or `and`/`not`")),
+        };
+        if kw(w, "and") {
+            while !self.peek_is_close() {
+                self.effect(out)?;
+            }
+            return self.close("`)`");
+        }
+        if kw(w, "not") {
+            self.open("an atom after `not`")?;
+            let t = self.next();
+            let Tok::Word(pw) = t.tok else {
+                return Err(self.expected(t, "a predicate after `(not (`"));
+            };
+            if pw == "=" {
+                return Err(self.error(t.at, "equality cannot be an effect"));
+            }
+            if let Some(err) = self.effect_construct(pw, t.at) {
+                return Err(err);
+            }
+            let atom = self.atom_rest(pw, t.at, Place::Effect)?;
+            out.push(Literal {
+                positive: false,
+                atom,
+            });
+            return self.close("`)` after the negated atom");
+        }
+        if w == "=" {
+            return Err(self.error(at, "equality cannot be an effect"));
+        }
+        if let Some(err) = self.effect_construct(w, at) {
+            return Err(err);
+        }
+        let atom = self.atom_rest(w, at, Place::Effect)?;
+        out.push(Literal {
+            positive: true,
+            atom,
+        });
+        Ok(())
+    }
+
+    /// The error for a construct that may not appear in a supported effect, if `w` is one.
+    fn effect_construct(&mut self, w: &str, at: usize) -> Option<Error> {
+        let lower = w.to_ascii_lowercase();
+        let what = format!("`{lower}` in the effect of action {}", self.action);
+        match lower.as_str() {
+            "when" | "forall" => Some(self.unsupported(at, "conditional-effects", &what)),
+            "increase" | "decrease" | "assign" | "scale-up" | "scale-down" => {
+                // `(increase (total-cost) …)` is what action costs look like.
+                let save = (self.pos, self.peeked);
+                let mut req = "numeric-fluents";
+                if self.peek().tok == Tok::Open {
+                    self.next();
+                    if let Tok::Word(f) = self.peek().tok {
+                        if kw(f, "total-cost") {
+                            req = "action-costs";
+                        }
+                    }
+                }
+                (self.pos, self.peeked) = save;
+                Some(self.unsupported(at, req, &what))
+            }
+            "or" | "exists" | "imply" | "not" | "and" => {
+                Some(self.error(at, format!("`{lower}` cannot appear in an effect")))
+            }
+            _ => None,
+        }
+    }
+
+    // ---- domain ----
+
+    fn domain(mut self) -> Result<Domain> {
+        self.open("`(define`")?;
+        self.keyword("define")?;
+        self.open("`(domain NAME)`")?;
+        self.keyword("domain")?;
+        let (name, _) = self.name("the domain name")?;
+        self.close("`)` after the domain name")?;
+        let mut domain = Domain {
+            name,
+            requirements: Vec::new(),
+            types: Vec::new(),
+            constants: Vec::new(),
+            predicates: Vec::new(),
+            actions: Vec::new(),
+        };
+        let mut types: HashSet<String> = HashSet::new();
+        types.insert("object".to_string());
+        self.types = Some(types);
+        self.predicates = Some(HashMap::new());
+        self.names = Some(HashSet::new());
+        let mut last_rank = 0;
+        loop {
+            let t = self.next();
+            match t.tok {
+                Tok::Close => break,
+                Tok::Open => {}
+                _ => return Err(self.expected(t, "a domain section `(:…)` or `)`")),
+            }
+            let (w, at) = self.word("a section keyword such as `:action`")?;
+            let lower = w.to_ascii_lowercase();
+            let rank = match lower.as_str() {
+                ":requirements" => 1,
+                ":types" => 2,
+                ":constants" => 3,
+                ":predicates" => 4,
+                ":action" => 5,
+                ":functions" => {
+                    return Err(self.unsupported(at, "numeric-fluents", "a :functions section"))
+                }
+                ":constraints" => {
+                    return Err(self.unsupported(at, "constraints", "a :constraints section"))
+                }
+                ":durative-action" => {
+                    return Err(self.unsupported(at, "durative-actions", "a :durative-action"))
+                }
+                ":derived" => {
+                    return Err(self.unsupported(at, "derived-predicates", "a :derived predicate"))
+                }
+                _ => return Err(self.error(at, format!("unknown domain section `{w}`"))),
+            };
+            if rank < last_rank || (rank == last_rank && rank != 5) {
+                return Err(self.error(
+                    at,
+                    format!(
+                        "section `{lower}` is repeated or out of order (PDDL wants \
+                         :requirements, :types, :constants, :predicates, then actions)"
+                    ),
+                ));
+            }
+            last_rank = rank;
+            match rank {
+                1 => domain.requirements = self.requirements()?,
+                2 => domain.types = self.types_section()?,
+                3 => domain.constants = self.constants_section()?,
+                4 => domain.predicates = self.predicates_section()?,
+                _ => {
+                    let action = self.action_section(&domain.actions)?;
+                    domain.actions.push(action);
+                    // The action consumed its own `)`.
+                    continue;
+                }
+            }
+            self.close("`)` closing the section")?;
+        }
+        self.end("domain")?;
+        Ok(domain)
+    }
+
+    fn types_section(&mut self) -> Result<Vec<Typed>> {
+        // Parents may be declared later in the same list, so check them afterwards.
+        let saved = self.types.take();
+        let items = self.typed_list(false)?;
+        let mut known: HashSet<String> = saved.unwrap_or_default();
+        let mut out: Vec<Typed> = Vec::new();
+        for (item, at) in &items {
+            if item.name == "object" {
+                // Built in; declaring it changes nothing.
+                continue;
+            }
+            if !known.insert(item.name.clone()) {
+                return Err(self.error(*at, format!("type `{}` declared twice", item.name)));
+            }
+            out.push(item.clone());
+        }
+        let parents: HashMap<&str, &str> = out
+            .iter()
+            .filter_map(|t| match &t.ty {
+                Type::Name(p) => Some((t.name.as_str(), p.as_str())),
+                Type::Either(_) => None,
+            })
+            .collect();
+        for (item, at) in &items {
+            match &item.ty {
+                Type::Either(_) => {
+                    return Err(self.error(
+                        *at,
+                        format!("type `{}`: `either` cannot be a parent type", item.name),
+                    ))
+                }
+                Type::Name(p) => {
+                    if !known.contains(p) {
+                        return Err(self.error(*at, format!("unknown type `{p}`")));
+                    }
+                }
+            }
+            // Walk up the hierarchy: reaching more steps than there are types means a cycle.
+            let mut current = item.name.as_str();
+            let mut steps = 0;
+            while let Some(p) = parents.get(current) {
+                current = p;
+                steps += 1;
+                if steps > parents.len() {
+                    return Err(
+                        self.error(*at, format!("type `{}` is its own ancestor", item.name))
+                    );
+                }
+            }
+        }
+        self.types = Some(known);
+        Ok(out)
+    }
+
+    fn constants_section(&mut self) -> Result<Vec<Typed>> {
+        let items = self.typed_list(false)?;
+        let mut out = Vec::with_capacity(items.len());
+        for (item, at) in items {
+            let names = self.names.get_or_insert_with(HashSet::new);
+            if !names.insert(item.name.clone()) {
+                return Err(self.error(at, format!("constant `{}` declared twice", item.name)));
+            }
+            out.push(item);
+        }
+        Ok(out)
+    }
+
+    fn predicates_section(&mut self) -> Result<Vec<PredicateDecl>> {
+        let mut out = Vec::new();
+        while !self.peek_is_close() {
+            self.open("a predicate declaration `(name ?x …)`")?;
+            let (name, at) = self.name("a predicate name")?;
+            // Repeated parameter names are harmless in a declaration (logistics has one).
+            let params: Vec<Typed> = self.typed_list(true)?.into_iter().map(|(t, _)| t).collect();
+            self.close("`)` closing the predicate declaration")?;
+            let preds = self.predicates.get_or_insert_with(HashMap::new);
+            if preds.insert(name.clone(), params.len()).is_some() {
+                return Err(self.error(at, format!("predicate `{name}` declared twice")));
+            }
+            out.push(PredicateDecl { name, params });
+        }
+        Ok(out)
+    }
+
+    /// `:action NAME …)` after its `(`; consumes the closing `)`.
+    fn action_section(&mut self, earlier: &[Action]) -> Result<Action> {
+        let (name, name_at) = self.name("an action name")?;
+        if earlier.iter().any(|a| a.name == name) {
+            return Err(self.error(name_at, format!("action `{name}` defined twice")));
+        }
+        self.action = name.clone();
+        self.params.clear();
+        let mut action = Action {
+            name,
+            params: Vec::new(),
+            precondition: Vec::new(),
+            effect: Vec::new(),
+        };
+        let mut last_rank = 0;
+        loop {
+            let t = self.next();
+            let (w, at) = match t.tok {
+                Tok::Close => {
+                    break;
+                }
+                Tok::Word(w) => (w, t.at),
+                _ => {
+                    return Err(self.expected(t, "`:parameters`, `:precondition`, `:effect` or `)`"))
+                }
+            };
+            let lower = w.to_ascii_lowercase();
+            let rank = match lower.as_str() {
+                ":parameters" => 1,
+                ":precondition" => 2,
+                ":effect" => 3,
+                _ => {
+                    return Err(self.error(
+                        at,
+                        format!("unknown action keyword `{w}` in action {}", self.action),
+                    ))
+                }
+            };
+            if rank <= last_rank {
+                return Err(self.error(
+                    at,
+                    format!(
+                        "`{lower}` is repeated or out of order in action {} (PDDL wants \
+                         :parameters, :precondition, :effect)",
+                        self.action
+                    ),
+                ));
+            }
+            last_rank = rank;
+            match rank {
+                1 => {
+                    self.open("`(` starting the parameter list")?;
+                    let items = self.typed_list(true)?;
+                    self.close("`)` closing the parameter list")?;
+                    for (item, at) in items {
+                        if self.params.contains(&item.name) {
+                            return Err(self.error(
+                                at,
+                                format!(
+                                    "parameter ?{} appears twice in action {}",
+                                    item.name, self.action
+                                ),
+                            ));
+                        }
+                        self.params.push(item.name.clone());
+                        action.params.push(item);
+                    }
+                }
+                2 => self.condition(&mut action.precondition, Place::Precondition)?,
+                _ => self.effect(&mut action.effect)?,
+            }
+        }
+        Ok(action)
+    }
+
+    // ---- problem ----
+
+    fn problem(mut self, domain: Option<&Domain>) -> Result<Problem> {
+        self.open("`(define`")?;
+        self.keyword("define")?;
+        self.open("`(problem NAME)`")?;
+        self.keyword("problem")?;
+        let (name, _) = self.name("the problem name")?;
+        self.close("`)` after the problem name")?;
+        let mut problem = Problem {
+            name,
+            domain: String::new(),
+            requirements: Vec::new(),
+            objects: Vec::new(),
+            init: Vec::new(),
+            goal: Vec::new(),
+        };
+        if let Some(d) = domain {
+            let mut types: HashSet<String> = d.types.iter().map(|t| t.name.clone()).collect();
+            types.insert("object".to_string());
+            self.types = Some(types);
+            self.predicates = Some(
+                d.predicates
+                    .iter()
+                    .map(|p| (p.name.clone(), p.params.len()))
+                    .collect(),
+            );
+            self.names = Some(d.constants.iter().map(|c| c.name.clone()).collect());
+        }
+        let mut objects_seen: HashSet<String> = HashSet::new();
+        let mut last_rank = 0;
+        let mut seen_init = false;
+        let mut seen_goal = false;
+        let close_at;
+        loop {
+            let t = self.next();
+            match t.tok {
+                Tok::Close => {
+                    close_at = t.at;
+                    break;
+                }
+                Tok::Open => {}
+                _ => return Err(self.expected(t, "a problem section `(:…)` or `)`")),
+            }
+            let (w, at) = self.word("a section keyword such as `:init`")?;
+            let lower = w.to_ascii_lowercase();
+            let rank = match lower.as_str() {
+                ":domain" => 1,
+                ":requirements" => 2,
+                ":objects" => 3,
+                ":init" => 4,
+                ":goal" => 5,
+                ":constraints" => {
+                    return Err(self.unsupported(at, "constraints", "a :constraints section"))
+                }
+                ":metric" => {
+                    let save = (self.pos, self.peeked);
+                    let mut req = "numeric-fluents";
+                    while let Tok::Word(_) | Tok::Open = self.peek().tok {
+                        if let Tok::Word(f) = self.next().tok {
+                            if kw(f, "total-cost") {
+                                req = "action-costs";
+                                break;
+                            }
+                        }
+                    }
+                    (self.pos, self.peeked) = save;
+                    return Err(self.unsupported(at, req, "a :metric section"));
+                }
+                _ => return Err(self.error(at, format!("unknown problem section `{w}`"))),
+            };
+            if rank <= last_rank {
+                return Err(self.error(
+                    at,
+                    format!(
+                        "section `{lower}` is repeated or out of order (PDDL wants :domain, \
+                         :requirements, :objects, :init, then :goal)"
+                    ),
+                ));
+            }
+            if rank > 1 && last_rank == 0 {
+                return Err(self.error(at, "`(:domain NAME)` must come first"));
+            }
+            last_rank = rank;
+            match rank {
+                1 => {
+                    let (dname, dat) = self.name("the domain name")?;
+                    if let Some(d) = domain {
+                        if d.name != dname {
+                            return Err(self.error(
+                                dat,
+                                format!(
+                                    "the problem is for domain `{dname}`, but the domain is `{}`",
+                                    d.name
+                                ),
+                            ));
+                        }
+                    }
+                    problem.domain = dname;
+                }
+                2 => problem.requirements = self.requirements()?,
+                3 => {
+                    for (item, at) in self.typed_list(false)? {
+                        if !objects_seen.insert(item.name.clone()) {
+                            return Err(
+                                self.error(at, format!("object `{}` declared twice", item.name))
+                            );
+                        }
+                        if let Some(names) = &mut self.names {
+                            names.insert(item.name.clone());
+                        }
+                        problem.objects.push(item);
+                    }
+                }
+                4 => {
+                    seen_init = true;
+                    problem.init = self.init()?;
+                }
+                _ => {
+                    seen_goal = true;
+                    self.condition(&mut problem.goal, Place::Goal)?;
+                }
+            }
+            self.close("`)` closing the section")?;
+        }
+        if last_rank == 0 {
+            return Err(self.error(close_at, "missing `(:domain NAME)`"));
+        }
+        if !seen_init {
+            return Err(self.error(close_at, "missing `(:init …)`"));
+        }
+        if !seen_goal {
+            return Err(self.error(close_at, "missing `(:goal …)`"));
+        }
+        self.end("problem")?;
+        Ok(problem)
+    }
+
+    fn init(&mut self) -> Result<Vec<Atom>> {
+        let mut out = Vec::new();
+        while !self.peek_is_close() {
+            self.open("an initial atom `(p …)`")?;
+            let t = self.next();
+            let Tok::Word(w) = t.tok else {
+                return Err(self.expected(t, "a predicate"));
+            };
+            if kw(w, "not") {
+                return Err(self.error(
+                    t.at,
+                    "negative literal in :init (the initial state is closed-world: leave it out)",
+                ));
+            }
+            if w == "=" {
+                return Err(self.unsupported(t.at, "numeric-fluents", "`=` in :init"));
+            }
+            if kw(w, "and") {
+                return Err(self.error(t.at, "`and` in :init: list the atoms directly"));
+            }
+            out.push(self.atom_rest(w, t.at, Place::Init)?);
+        }
+        Ok(out)
+    }
+}
+
+/// The requirement a condition keyword needs, if it is beyond the supported fragment.
+fn condition_construct(w: &str) -> Option<&'static str> {
+    let req = if kw(w, "or") || kw(w, "imply") {
+        "disjunctive-preconditions"
+    } else if kw(w, "exists") {
+        "existential-preconditions"
+    } else if kw(w, "forall") {
+        "universal-preconditions"
+    } else if kw(w, "preference") {
+        "preferences"
+    } else if kw(w, "when") {
+        "conditional-effects"
+    } else if matches!(w, "<" | ">" | "<=" | ">=") {
+        "numeric-fluents"
+    } else {
+        return None;
+    };
+    Some(req)
+}

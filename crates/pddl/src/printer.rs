@@ -1,0 +1,207 @@
+//! PDDL printer: deterministic, lower-case text that Fast Downward, pyperplan and this crate's
+//! parser read back to the same syntax tree.
+
+use std::fmt::{self, Display, Write};
+
+use crate::ast::*;
+
+/// Prints a domain: one block per action, conjunctions as indented `(and …)` lists.
+pub fn print_domain(domain: &Domain) -> String {
+    let mut out = String::with_capacity(256 + 256 * domain.actions.len());
+    let _ = write_domain(&mut out, domain);
+    out
+}
+
+/// Prints a problem: one initial atom per line, the goal as an indented `(and …)` list.
+pub fn print_problem(problem: &Problem) -> String {
+    let mut out = String::with_capacity(256 + 24 * (problem.init.len() + problem.goal.len()));
+    let _ = write_problem(&mut out, problem);
+    out
+}
+
+fn write_domain(out: &mut String, d: &Domain) -> fmt::Result {
+    writeln!(out, "(define (domain {})", Lower(&d.name))?;
+    write_requirements(out, &d.requirements)?;
+    let types: Vec<Typed> = d
+        .types
+        .iter()
+        .filter(|t| t.name != "object")
+        .cloned()
+        .collect();
+    if !types.is_empty() {
+        out.push_str("  (:types ");
+        write_typed_list(out, &types, "", true)?;
+        out.push_str(")\n");
+    }
+    if !d.constants.is_empty() {
+        out.push_str("  (:constants ");
+        write_typed_list(out, &d.constants, "", false)?;
+        out.push_str(")\n");
+    }
+    if !d.predicates.is_empty() {
+        out.push_str("  (:predicates");
+        for p in &d.predicates {
+            write!(out, "\n    ({}", Lower(&p.name))?;
+            if !p.params.is_empty() {
+                out.push(' ');
+                write_typed_list(out, &p.params, "?", false)?;
+            }
+            out.push(')');
+        }
+        out.push_str(")\n");
+    }
+    for a in &d.actions {
+        writeln!(out)?;
+        writeln!(out, "  (:action {}", Lower(&a.name))?;
+        out.push_str("    :parameters (");
+        write_typed_list(out, &a.params, "?", false)?;
+        out.push(')');
+        if !a.precondition.is_empty() {
+            out.push_str("\n    :precondition ");
+            write_conjunction(out, &a.precondition, "      ")?;
+        }
+        if !a.effect.is_empty() {
+            out.push_str("\n    :effect ");
+            write_conjunction(out, &a.effect, "      ")?;
+        }
+        out.push_str(")\n");
+    }
+    out.push_str(")\n");
+    Ok(())
+}
+
+fn write_problem(out: &mut String, p: &Problem) -> fmt::Result {
+    writeln!(out, "(define (problem {})", Lower(&p.name))?;
+    writeln!(out, "  (:domain {})", Lower(&p.domain))?;
+    write_requirements(out, &p.requirements)?;
+    if !p.objects.is_empty() {
+        out.push_str("  (:objects ");
+        write_typed_list(out, &p.objects, "", false)?;
+        out.push_str(")\n");
+    }
+    out.push_str("  (:init");
+    for atom in &p.init {
+        write!(out, "\n    {atom}")?;
+    }
+    out.push_str(")\n");
+    out.push_str("  (:goal ");
+    write_conjunction(out, &p.goal, "    ")?;
+    out.push_str(")\n)\n");
+    Ok(())
+}
+
+fn write_requirements(out: &mut String, requirements: &[String]) -> fmt::Result {
+    if requirements.is_empty() {
+        return Ok(());
+    }
+    out.push_str("  (:requirements");
+    for r in requirements {
+        write!(out, " :{}", Lower(r))?;
+    }
+    out.push_str(")\n");
+    Ok(())
+}
+
+/// `(and` then one literal per line at `indent`, closing on the last line.
+fn write_conjunction(out: &mut String, literals: &[Literal], indent: &str) -> fmt::Result {
+    out.push_str("(and");
+    for l in literals {
+        write!(out, "\n{indent}{l}")?;
+    }
+    out.push(')');
+    Ok(())
+}
+
+/// A typed list, consecutive names of one type grouped: `?x ?y - block ?z - table`.
+///
+/// A trailing group of `object` is left bare (that is what untyped names mean) unless
+/// `always_typed`, as for `(:types …)`, where every parent is spelled out.
+fn write_typed_list(
+    out: &mut String,
+    items: &[Typed],
+    prefix: &str,
+    always_typed: bool,
+) -> fmt::Result {
+    let mut start = 0;
+    while start < items.len() {
+        let ty = &items[start].ty;
+        let mut end = start;
+        while end < items.len() && items[end].ty == *ty {
+            end += 1;
+        }
+        if start > 0 {
+            out.push(' ');
+        }
+        for (i, item) in items[start..end].iter().enumerate() {
+            if i > 0 {
+                out.push(' ');
+            }
+            write!(out, "{prefix}{}", Lower(&item.name))?;
+        }
+        let last = end == items.len();
+        if always_typed || !last || *ty != Type::object() {
+            write!(out, " - {ty}")?;
+        }
+        start = end;
+    }
+    Ok(())
+}
+
+/// Writes a name lower-cased, whatever the caller put in the tree.
+struct Lower<'a>(&'a str);
+
+impl Display for Lower<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.bytes().any(|b| b.is_ascii_uppercase()) {
+            f.write_str(&self.0.to_ascii_lowercase())
+        } else {
+            f.write_str(self.0)
+        }
+    }
+}
+
+impl Display for Type {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Type::Name(n) => write!(f, "{}", Lower(n)),
+            Type::Either(names) => {
+                f.write_str("(either")?;
+                for n in names {
+                    write!(f, " {}", Lower(n))?;
+                }
+                f.write_str(")")
+            }
+        }
+    }
+}
+
+impl Display for Term {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Term::Var(v) => write!(f, "?{}", Lower(v)),
+            Term::Name(n) => write!(f, "{}", Lower(n)),
+        }
+    }
+}
+
+impl Display for Atom {
+    /// `(on ?x b)`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "({}", Lower(&self.predicate))?;
+        for a in &self.args {
+            write!(f, " {a}")?;
+        }
+        f.write_str(")")
+    }
+}
+
+impl Display for Literal {
+    /// `(on a b)` or `(not (on a b))`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.positive {
+            write!(f, "{}", self.atom)
+        } else {
+            write!(f, "(not {})", self.atom)
+        }
+    }
+}
