@@ -1,1 +1,25 @@
-//! (being written)
+//! Demonstrations to lifted skills: segmentation, effect sets, preconditions, lifting, frame
+//! choice, the skill library (skills.json) and its PDDL domain and problems.
+//!
+//! Data flow: frames → [`segment`] → [`Demonstration`] → [`effects`] (Π⁺ Π⁻ Π⁼, NoI) →
+//! [`frame`] (decision tree) → [`lift`] (typed parameters) → [`library`] (named, pruned skills)
+//! → [`domain`] (PDDL domain and problems).
+
+pub mod domain;
+pub mod effects;
+pub mod error;
+pub mod frame;
+mod ids;
+pub mod library;
+pub mod lift;
+pub mod segment;
+
+pub use domain::{domain_from_library, problem_from_snapshots};
+pub use effects::{effect_sets, ground_skill, EffectSets, GroundSkill};
+pub use error::{Context, Error};
+pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
+pub use library::{learn_skill, Library, Skill, SkillKind};
+pub use lift::{LiftedAtom, LiftedSkill, Parameter};
+pub use segment::{
+    segment_frames, Demonstration, NetworkStep, Segmented, Segmenter, Source, Unfinished, Waypoint,
+};

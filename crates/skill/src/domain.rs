@@ -1,0 +1,469 @@
+//! The PDDL domain of a skill library and problems from two network snapshots (METHOD.md §10).
+//!
+//! Types: one per node kind (`gripper`, `spot`, `item` for objects, `world`; `object` is
+//! PDDL's root and so cannot name the object kind), and one per class below its kind
+//! (`cube - item`). A class named like its kind (`gripper`, `spot`) or `object` is the kind
+//! itself. Parameters are typed with their class; predicates are declared with, per argument,
+//! the kind type shared by every use (else `object`), so problems with classes unseen in the
+//! demonstrations still type-check.
+//!
+//! Symmetric predicates: preconditions keep the canonical order (the smaller id first, as
+//! learned); every add, delete and init atom of a symmetric predicate is emitted in both
+//! orders, so the state always holds both and either order in a precondition or goal is met.
+
+use crate::effects::canonical;
+use crate::error::Error;
+use crate::ids::{is_safe_identifier, safe_identifier};
+use crate::library::Library;
+use crate::lift::{class_predicates_of, LiftedAtom, Parameter};
+use pddl::{Action, Atom, Domain, Literal, PredicateDecl, Problem, Term, Type, Typed};
+use semnet::{NodeKind, Snapshot, Triplet, Vocabulary};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// The type of the object node kind (`object` is PDDL's root type).
+pub const ITEM_TYPE: &str = "item";
+
+/// Words a type or object name must not be: PDDL parsers read them as syntax.
+const RESERVED: [&str; 10] = [
+    "and", "not", "or", "either", "forall", "exists", "when", "imply", "define", "object",
+];
+
+/// The PDDL type of a node kind.
+pub fn kind_type(kind: NodeKind) -> &'static str {
+    match kind {
+        NodeKind::Gripper => "gripper",
+        NodeKind::Spot => "spot",
+        NodeKind::Object => ITEM_TYPE,
+        NodeKind::World => "world",
+    }
+}
+
+/// The PDDL type of a node of `kind` and `class`.
+pub fn class_type(kind: NodeKind, class: &str) -> String {
+    let safe = safe_identifier(class);
+    if safe == "object" || safe == kind_type(kind) {
+        kind_type(kind).to_string()
+    } else {
+        safe
+    }
+}
+
+const KINDS: [NodeKind; 4] = [
+    NodeKind::Gripper,
+    NodeKind::Spot,
+    NodeKind::Object,
+    NodeKind::World,
+];
+
+fn check_name(what: &'static str, name: &str) -> Result<(), Error> {
+    if is_safe_identifier(name) && !RESERVED.contains(&name) {
+        Ok(())
+    } else {
+        Err(Error::UnsafeName {
+            what,
+            name: name.to_string(),
+        })
+    }
+}
+
+/// Type declarations for the classes used, checking that no two classes share a type name.
+fn declare_types(
+    classes: &BTreeSet<(NodeKind, String)>,
+    always: &[NodeKind],
+) -> Result<Vec<Typed>, Error> {
+    let mut kinds: BTreeSet<NodeKind> = always.iter().copied().collect();
+    let mut by_type: BTreeMap<String, (NodeKind, &str)> = BTreeMap::new();
+    for (kind, class) in classes {
+        kinds.insert(*kind);
+        let ty = class_type(*kind, class);
+        if ty == kind_type(*kind) {
+            continue;
+        }
+        if let Some(k) = KINDS.iter().find(|k| kind_type(**k) == ty) {
+            return Err(Error::IdentifierCollision {
+                what: "class",
+                first: class.clone(),
+                second: format!("the {} node kind", kind_type(*k)),
+                identifier: ty,
+            });
+        }
+        check_name("class", &ty)?;
+        if let Some((other_kind, other)) = by_type.insert(ty.clone(), (*kind, class)) {
+            if other != class.as_str() || other_kind != *kind {
+                return Err(Error::IdentifierCollision {
+                    what: "class",
+                    first: other.to_string(),
+                    second: class.clone(),
+                    identifier: ty,
+                });
+            }
+        }
+    }
+    let mut types: Vec<Typed> = KINDS
+        .iter()
+        .filter(|k| kinds.contains(k))
+        .map(|k| Typed {
+            name: kind_type(*k).to_string(),
+            ty: Type::object(),
+        })
+        .collect();
+    types.extend(by_type.into_iter().map(|(name, (kind, _))| Typed {
+        name,
+        ty: Type::Name(kind_type(kind).to_string()),
+    }));
+    Ok(types)
+}
+
+fn atom(a: &LiftedAtom) -> Atom {
+    Atom {
+        predicate: a.predicate.clone(),
+        args: a.args.iter().map(|n| Term::Var(n.clone())).collect(),
+    }
+}
+
+fn mirrored(a: &Atom) -> Option<Atom> {
+    match a.args.as_slice() {
+        [x, y] if x != y => Some(Atom {
+            predicate: a.predicate.clone(),
+            args: vec![y.clone(), x.clone()],
+        }),
+        _ => None,
+    }
+}
+
+fn is_symmetric(vocab: &Vocabulary, predicate: &str) -> bool {
+    vocab.get(predicate).is_some_and(|p| p.symmetric)
+}
+
+/// The PDDL domain: every vocabulary predicate and every predicate the skills use, declared
+/// with typed parameters, and one action per skill with the skill's parameters in order.
+pub fn domain_from_library(lib: &Library, vocab: &Vocabulary, name: &str) -> Result<Domain, Error> {
+    check_name("domain name", name)?;
+    lib.validate()?;
+    let all_params = || lib.skills.iter().flat_map(|s| s.parameters.iter());
+    let classes: BTreeSet<(NodeKind, String)> =
+        all_params().map(|p| (p.kind, p.class.clone())).collect();
+    let types = declare_types(
+        &classes,
+        &[NodeKind::Gripper, NodeKind::Spot, NodeKind::Object],
+    )?;
+
+    // Per predicate: arity and, per argument, the kind types of its uses.
+    let mut uses: BTreeMap<String, (usize, Vec<BTreeSet<&'static str>>)> = BTreeMap::new();
+    for skill in &lib.skills {
+        let kinds: BTreeMap<&str, NodeKind> = skill
+            .parameters
+            .iter()
+            .map(|p| (p.name.as_str(), p.kind))
+            .collect();
+        for a in skill
+            .precondition
+            .iter()
+            .chain(&skill.add)
+            .chain(&skill.delete)
+        {
+            let entry = uses
+                .entry(a.predicate.clone())
+                .or_insert_with(|| (a.args.len(), vec![BTreeSet::new(); a.args.len()]));
+            if entry.0 != a.args.len() {
+                return Err(Error::InvalidSkill {
+                    skill: skill.name.clone(),
+                    message: format!(
+                        "predicate `{}` used with {} and {} arguments",
+                        a.predicate,
+                        entry.0,
+                        a.args.len()
+                    ),
+                });
+            }
+            for (slot, arg) in entry.1.iter_mut().zip(&a.args) {
+                if let Some(k) = kinds.get(arg.as_str()) {
+                    slot.insert(kind_type(*k));
+                }
+            }
+        }
+    }
+    let declare = |name: &str, arity: usize| -> PredicateDecl {
+        let slots = uses.get(name).map(|(_, s)| s.clone()).unwrap_or_default();
+        let params = (0..arity)
+            .map(|i| {
+                let ty = match slots.get(i) {
+                    Some(set) if set.len() == 1 => set.iter().next().copied().unwrap_or("object"),
+                    _ => "object",
+                };
+                let var = ["a", "b"]
+                    .get(i)
+                    .map_or_else(|| format!("a{i}"), |v| v.to_string());
+                Typed {
+                    name: var,
+                    ty: Type::Name(ty.to_string()),
+                }
+            })
+            .collect();
+        PredicateDecl {
+            name: name.to_string(),
+            params,
+        }
+    };
+    let mut predicates = Vec::new();
+    for p in &vocab.predicates {
+        check_name("predicate", &p.name)?;
+        if let Some((arity, _)) = uses.get(&p.name) {
+            if *arity != usize::from(p.arity) {
+                return Err(Error::Library {
+                    message: format!(
+                        "predicate `{}` has arity {} in the vocabulary but {arity} in the skills",
+                        p.name, p.arity
+                    ),
+                });
+            }
+        }
+        predicates.push(declare(&p.name, usize::from(p.arity)));
+    }
+    for (name, (arity, _)) in &uses {
+        if vocab.get(name).is_none() {
+            predicates.push(declare(name, *arity));
+        }
+    }
+
+    let mut actions = Vec::with_capacity(lib.skills.len());
+    for skill in &lib.skills {
+        let params = skill
+            .parameters
+            .iter()
+            .map(|p: &Parameter| Typed {
+                name: p.name.clone(),
+                ty: Type::Name(class_type(p.kind, &p.class)),
+            })
+            .collect();
+        let precondition = skill
+            .precondition
+            .iter()
+            .map(|a| Literal {
+                positive: true,
+                atom: atom(a),
+            })
+            .collect();
+        let mut effect = Vec::new();
+        for (positive, atoms) in [(true, &skill.add), (false, &skill.delete)] {
+            for a in atoms {
+                let lit = atom(a);
+                let mirror = if is_symmetric(vocab, &a.predicate) {
+                    mirrored(&lit)
+                } else {
+                    None
+                };
+                effect.push(Literal {
+                    positive,
+                    atom: lit,
+                });
+                if let Some(m) = mirror {
+                    effect.push(Literal { positive, atom: m });
+                }
+            }
+        }
+        actions.push(Action {
+            name: skill.name.clone(),
+            params,
+            precondition,
+            effect,
+        });
+    }
+    let mut requirements = vec!["strips".to_string(), "typing".to_string()];
+    if actions
+        .iter()
+        .flat_map(|a| &a.precondition)
+        .any(|l| !l.positive)
+    {
+        requirements.push("negative-preconditions".to_string());
+    }
+    Ok(Domain {
+        name: name.to_string(),
+        requirements,
+        types,
+        constants: Vec::new(),
+        predicates,
+        actions,
+    })
+}
+
+/// Parent of each declared type.
+fn type_parents(domain: &Domain) -> BTreeMap<&str, &str> {
+    domain
+        .types
+        .iter()
+        .filter_map(|t| match &t.ty {
+            Type::Name(parent) => Some((t.name.as_str(), parent.as_str())),
+            Type::Either(_) => None,
+        })
+        .collect()
+}
+
+fn is_subtype<'a>(parents: &BTreeMap<&'a str, &'a str>, mut ty: &'a str, target: &Type) -> bool {
+    let targets: Vec<&str> = match target {
+        Type::Name(n) => vec![n.as_str()],
+        Type::Either(ns) => ns.iter().map(String::as_str).collect(),
+    };
+    for _ in 0..=parents.len() {
+        if targets.contains(&ty) || targets.contains(&"object") {
+            return true;
+        }
+        match parents.get(ty) {
+            Some(p) if *p != ty => ty = p,
+            _ => return false,
+        }
+    }
+    false
+}
+
+/// A problem: `:init` = every triplet of `init` (plus each node's class predicates), `:goal` =
+/// the triplets of `goal` whose predicate is in `goal_predicates`.
+///
+/// Objects are the nodes of `init`, named by their safe identifier and typed with their class
+/// type when the domain declares it, else their kind type. Init atoms the domain cannot use (an
+/// undeclared predicate, or arguments of the wrong type) are left out: no action can test
+/// them. A goal that mentions a node absent from `init`, an undeclared predicate or a wrong
+/// type is an error.
+pub fn problem_from_snapshots(
+    init: &Snapshot,
+    goal: &Snapshot,
+    goal_predicates: &[String],
+    domain: &Domain,
+    vocab: &Vocabulary,
+    name: &str,
+) -> Result<Problem, Error> {
+    check_name("problem name", name)?;
+    let problem_err = |message: String| Error::Problem { message };
+    let parents = type_parents(domain);
+    let declared_types: BTreeSet<&str> = domain.types.iter().map(|t| t.name.as_str()).collect();
+    let declared: BTreeMap<&str, &PredicateDecl> = domain
+        .predicates
+        .iter()
+        .map(|p| (p.name.as_str(), p))
+        .collect();
+
+    let mut objects = Vec::with_capacity(init.nodes.len());
+    let mut names: BTreeMap<&str, String> = BTreeMap::new();
+    let mut owners: BTreeMap<String, &str> = BTreeMap::new();
+    let mut types: BTreeMap<&str, String> = BTreeMap::new();
+    for (id, info) in &init.nodes {
+        let safe = safe_identifier(id);
+        check_name("node", &safe)?;
+        if let Some(first) = owners.insert(safe.clone(), id) {
+            return Err(Error::IdentifierCollision {
+                what: "node",
+                first: first.to_string(),
+                second: id.clone(),
+                identifier: safe,
+            });
+        }
+        let class_ty = class_type(info.kind, &info.class);
+        let ty = [class_ty.as_str(), kind_type(info.kind)]
+            .into_iter()
+            .find(|t| declared_types.contains(t))
+            .unwrap_or("object")
+            .to_string();
+        objects.push(Typed {
+            name: safe.clone(),
+            ty: Type::Name(ty.clone()),
+        });
+        names.insert(id, safe);
+        types.insert(id, ty);
+    }
+    objects.sort_by(|a, b| a.name.cmp(&b.name));
+
+    // Ground atom of a triplet if every node is an object; Err(node) otherwise.
+    let ground = |t: &Triplet| -> Result<(Atom, Vec<&str>), String> {
+        let mut args = Vec::new();
+        let mut tys = Vec::new();
+        for n in t.nodes() {
+            let safe = names.get(n).ok_or_else(|| n.to_string())?;
+            args.push(Term::Name(safe.clone()));
+            tys.push(types.get(n).map(String::as_str).unwrap_or("object"));
+        }
+        Ok((
+            Atom {
+                predicate: t.predicate.clone(),
+                args,
+            },
+            tys,
+        ))
+    };
+    let type_checks = |atom: &Atom, tys: &[&str]| -> bool {
+        declared.get(atom.predicate.as_str()).is_some_and(|d| {
+            d.params.len() == tys.len()
+                && d.params
+                    .iter()
+                    .zip(tys)
+                    .all(|(p, t)| is_subtype(&parents, t, &p.ty))
+        })
+    };
+
+    let mut init_atoms: BTreeSet<Atom> = BTreeSet::new();
+    let mut facts: Vec<Triplet> = init.triplets.iter().cloned().collect();
+    for (id, info) in &init.nodes {
+        facts.extend(
+            class_predicates_of(info.kind, &info.class)
+                .iter()
+                .map(|p| Triplet::unary(p, id)),
+        );
+    }
+    for t in &facts {
+        let (atom, tys) = ground(t).map_err(|n| {
+            problem_err(format!(
+                "init: triplet {}({}, {}) mentions `{n}`, which is not a node of the scene",
+                t.predicate, t.from, t.to
+            ))
+        })?;
+        if !type_checks(&atom, &tys) {
+            continue;
+        }
+        if is_symmetric(vocab, &atom.predicate) {
+            if let Some(m) = mirrored(&atom) {
+                init_atoms.insert(m);
+            }
+        }
+        init_atoms.insert(atom);
+    }
+
+    let mut goal_atoms: BTreeSet<Atom> = BTreeSet::new();
+    for t in goal
+        .triplets
+        .iter()
+        .filter(|t| goal_predicates.contains(&t.predicate))
+    {
+        let t = canonical(t, vocab);
+        let (atom, tys) = ground(&t)
+            .map_err(|n| problem_err(format!("goal: node `{n}` is not in the initial scene")))?;
+        if !declared.contains_key(atom.predicate.as_str()) {
+            return Err(problem_err(format!(
+                "goal: predicate `{}` is not declared in domain `{}`",
+                atom.predicate, domain.name
+            )));
+        }
+        if !type_checks(&atom, &tys) {
+            return Err(problem_err(format!(
+                "goal: {}({}) does not match the declaration of `{}` in domain `{}`",
+                t.predicate,
+                t.nodes().collect::<Vec<_>>().join(", "),
+                atom.predicate,
+                domain.name
+            )));
+        }
+        goal_atoms.insert(atom);
+    }
+    Ok(Problem {
+        name: name.to_string(),
+        domain: domain.name.clone(),
+        requirements: Vec::new(),
+        objects,
+        init: init_atoms.into_iter().collect(),
+        goal: goal_atoms
+            .into_iter()
+            .map(|atom| Literal {
+                positive: true,
+                atom,
+            })
+            .collect(),
+    })
+}
