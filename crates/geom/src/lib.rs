@@ -37,13 +37,21 @@ pub fn pose_from_pq(p: [f64; 3], q_xyzw: [f64; 4]) -> Pose {
 }
 
 /// The position (metres) and canonical quaternion `[x, y, z, w]` with `w >= 0` of a pose.
+///
+/// When `w` is exactly 0 (half turns, e.g. tool-down poses), the first non-zero of `x, y, z`
+/// is made positive, so that a rotation has exactly one written form.
 pub fn pq_from_pose(pose: &Pose) -> ([f64; 3], [f64; 4]) {
     let t = pose.translation.vector;
     let mut q = *pose.rotation.quaternion();
-    if q.w < 0.0 {
+    let leading = [q.w, q.i, q.j, q.k]
+        .into_iter()
+        .find(|c| *c != 0.0)
+        .unwrap_or(1.0);
+    if leading < 0.0 {
         q = -q;
     }
-    ([t.x, t.y, t.z], [q.i, q.j, q.k, q.w])
+    let xyzw = [q.i, q.j, q.k, q.w].map(no_negative_zero);
+    ([t.x, t.y, t.z], xyzw)
 }
 
 /// Turns `-0.0` into `0.0`, so that generated robot code never prints `-0`.
@@ -431,6 +439,22 @@ mod tests {
             1e-12,
             ROT_TOL,
         );
+    }
+
+    #[test]
+    fn quaternion_form_is_unique() {
+        let half_turn_y = |sign: f64| {
+            Pose::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(0.0, 0.0, sign, 0.0)),
+            )
+        };
+        assert_eq!(pq_from_pose(&half_turn_y(1.0)).1, [0.0, 1.0, 0.0, 0.0]);
+        assert_eq!(pq_from_pose(&half_turn_y(-1.0)).1, [0.0, 1.0, 0.0, 0.0]);
+        let negative_w = pose_from_pq([0.0; 3], [0.0, 0.0, 0.0, -1.0]);
+        let (_, q) = pq_from_pose(&negative_w);
+        assert_eq!(q, [0.0, 0.0, 0.0, 1.0]);
+        assert!(q.iter().all(|c| c.is_sign_positive()), "no -0.0: {q:?}");
     }
 
     #[test]

@@ -3,11 +3,17 @@
 //! See `docs/formats.md` (and FORMATS.md of the spec). All poses are in the world frame,
 //! metres and unit quaternions.
 
+pub mod error;
 pub mod ids;
 pub mod noise;
 pub mod reader;
 pub mod synth;
 pub mod writer;
+
+pub use error::{Error, ErrorKind};
+pub use ids::{is_safe_identifier, safe_identifier};
+pub use reader::{read_scene, read_scene_from, FrameAt, RecordingReader};
+pub use writer::{frame_to_line, header_to_line, RecordingWriter};
 
 use geom::Pose;
 use std::collections::BTreeMap;
@@ -48,6 +54,29 @@ pub enum Event {
     Stop,
     Waypoint,
     Gripper,
+}
+
+impl Event {
+    /// The name used in recordings: `start`, `stop`, `waypoint`, `gripper`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Event::Start => "start",
+            Event::Stop => "stop",
+            Event::Waypoint => "waypoint",
+            Event::Gripper => "gripper",
+        }
+    }
+
+    /// The event of a recording name, if it is one.
+    pub fn from_name(name: &str) -> Option<Event> {
+        match name {
+            "start" => Some(Event::Start),
+            "stop" => Some(Event::Stop),
+            "waypoint" => Some(Event::Waypoint),
+            "gripper" => Some(Event::Gripper),
+            _ => None,
+        }
+    }
 }
 
 /// One perceived object in a frame.
