@@ -746,13 +746,6 @@ impl<'a> Parser<'a> {
             }
             out.push(item.clone());
         }
-        let parents: HashMap<&str, &str> = out
-            .iter()
-            .filter_map(|t| match &t.ty {
-                Type::Name(p) => Some((t.name.as_str(), p.as_str())),
-                Type::Either(_) => None,
-            })
-            .collect();
         for (item, at) in &items {
             match &item.ty {
                 Type::Either(_) => {
@@ -762,12 +755,27 @@ impl<'a> Parser<'a> {
                     ))
                 }
                 Type::Name(p) => {
+                    // A parent that is never declared itself is a subtype of `object`, as Fast
+                    // Downward reads it; it is added explicitly so consumers see every type.
                     if !known.contains(p) {
-                        return Err(self.error(*at, format!("unknown type `{p}`")));
+                        known.insert(p.clone());
+                        out.push(Typed {
+                            name: p.clone(),
+                            ty: Type::object(),
+                        });
                     }
                 }
             }
-            // Walk up the hierarchy: reaching more steps than there are types means a cycle.
+        }
+        let parents: HashMap<&str, &str> = out
+            .iter()
+            .filter_map(|t| match &t.ty {
+                Type::Name(p) => Some((t.name.as_str(), p.as_str())),
+                Type::Either(_) => None,
+            })
+            .collect();
+        for (item, at) in &items {
+            // Walk up the hierarchy: more steps than there are types means a cycle.
             let mut current = item.name.as_str();
             let mut steps = 0;
             while let Some(p) = parents.get(current) {
@@ -1206,6 +1214,26 @@ mod tests {
     }
 
     #[test]
+    fn undeclared_parent_types_become_subtypes_of_object() {
+        let d =
+            parse_domain("(define (domain d) (:types a b - thing c - a))", "d").expect("parses");
+        let types: Vec<(&str, String)> = d
+            .types
+            .iter()
+            .map(|t| (t.name.as_str(), t.ty.to_string()))
+            .collect();
+        assert_eq!(
+            types,
+            [
+                ("a", "thing".to_string()),
+                ("b", "thing".to_string()),
+                ("c", "a".to_string()),
+                ("thing", "object".to_string())
+            ]
+        );
+    }
+
+    #[test]
     fn untyped_domains_and_missing_requirements_are_fine() {
         let d = parse_domain(
             "(define (domain g) (:predicates (at ?o ?r) (in ?o ?o))
@@ -1263,11 +1291,6 @@ mod tests {
             );
         }
         let cases = [
-            (
-                "(define (domain d) (:types a - b))",
-                "a - b",
-                "unknown type `b`",
-            ),
             (
                 "(define (domain d) (:types a - b b - a))",
                 "a - b",

@@ -72,7 +72,9 @@ pub fn parse_plan(text: &str, file: &str) -> Result<Plan, PlanError> {
                         pos += 1;
                         break;
                     }
-                    Some(b'(') => return Err(error(pos, "unexpected `(` inside a step".to_string())),
+                    Some(b'(') => {
+                        return Err(error(pos, "unexpected `(` inside a step".to_string()))
+                    }
                     Some(_) => {
                         let start = pos;
                         while pos < bytes.len()
@@ -183,7 +185,11 @@ mod tests {
         ];
         for (text, line, col, message) in cases {
             let e = parse_plan(text, "plan").expect_err("malformed");
-            assert_eq!((e.line, e.col, e.message.as_str()), (line, col, message), "{text:?}");
+            assert_eq!(
+                (e.line, e.col, e.message.as_str()),
+                (line, col, message),
+                "{text:?}"
+            );
             assert_eq!(e.to_string(), format!("plan:{line}:{col}: {message}"));
         }
     }
