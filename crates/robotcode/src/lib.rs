@@ -1,6 +1,18 @@
-//! Robot programs: a small IR (bind frame, linear move, gripper), the Doosan DRL backend,
-//! and a strict interpreter of the DRL subset the backend emits.
+//! Robot programs: a small IR (frame, linear moves, gripper), the Doosan DRL backend,
+//! a strict interpreter of the DRL subset the backend emits, and a URScript backend.
+//!
+//! Poses are metres and quaternions everywhere except at a backend's edge, where they become
+//! the robot language's units (DRL: mm and degrees, ZYZ; URScript: m and rotation vectors).
 
 pub mod controller;
+pub mod drl;
+pub mod error;
+pub mod ident;
+pub mod ir;
+mod posx;
 
-pub use controller::Controller;
+pub use controller::{Controller, ControllerEvent, RecordingController};
+pub use drl::interp::RunStats;
+pub use drl::DrlConfig;
+pub use error::{Error, InterpError};
+pub use ir::{ProgramFrame, ProgramWaypoint, SkillProgram, TaskCall};

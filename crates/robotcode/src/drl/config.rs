@@ -1,0 +1,261 @@
+//! Site configuration of the DRL backend: speeds, accelerations and the gripper's wiring.
+//!
+//! Defaults are the paper's cell: a Camozzi pneumatic parallel gripper behind a monostable
+//! valve on flange (tool) digital output 1, output ON closes, 0.5 s settle time, moderate
+//! collaborative speeds. Every field may be overridden from TOML; unknown fields are refused.
+
+use serde::{Deserialize, Serialize};
+
+use crate::Error;
+
+/// Flange (tool) digital outputs of a Doosan arm: 1…6.
+pub const TOOL_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=6;
+/// Control-box digital outputs of a Doosan controller: 1…16.
+pub const BOX_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=16;
+
+/// Motion and gripper settings the DRL backend writes into the module preamble and helpers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DrlConfig {
+    /// Linear TCP speed of `movel`, mm/s (`set_velx` first argument). Default 100.
+    pub linear_speed_mm_s: f64,
+    /// Angular TCP speed, deg/s (`set_velx` second argument). Default 30.
+    pub angular_speed_deg_s: f64,
+    /// Linear TCP acceleration, mm/s² (`set_accx` first argument). Default 200.
+    pub linear_accel_mm_s2: f64,
+    /// Angular TCP acceleration, deg/s² (`set_accx` second argument). Default 60.
+    pub angular_accel_deg_s2: f64,
+    /// How the gripper's valve is wired.
+    pub gripper: GripperWiring,
+}
+
+/// The solenoid valve in front of a pneumatic gripper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Valve {
+    /// One coil, one output: the output level holds the gripper closed or open.
+    Monostable,
+    /// Two coils, two outputs: a pulse on `output` closes, a pulse on `open_output` opens.
+    Bistable,
+}
+
+/// Gripper wiring: which digital output(s), polarity, valve type and settle time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GripperWiring {
+    /// True: flange output (`set_tool_digital_output`, 1…6); false: control-box output
+    /// (`set_digital_output`, 1…16). Default true.
+    pub tool_output: bool,
+    /// Output index: the valve's output (monostable) or the close coil's output (bistable).
+    /// Default 1.
+    pub output: u8,
+    /// Monostable: true when ON closes the gripper (false: ON opens). Bistable: true when the
+    /// coils are pulsed active-high (ON, wait, OFF), false for active-low. Default true.
+    pub close_when_on: bool,
+    /// Valve type. Default monostable.
+    pub valve: Valve,
+    /// Bistable only: output index of the open coil (must differ from `output`). Default 2.
+    pub open_output: u8,
+    /// Bistable only: length of a coil pulse, s (> 0). Default 0.1.
+    pub pulse_s: f64,
+    /// Time for the jaws to open or close after the valve switches, s (≥ 0). Default 0.5.
+    pub settle_s: f64,
+}
+
+impl Default for DrlConfig {
+    fn default() -> Self {
+        DrlConfig {
+            linear_speed_mm_s: 100.0,
+            angular_speed_deg_s: 30.0,
+            linear_accel_mm_s2: 200.0,
+            angular_accel_deg_s2: 60.0,
+            gripper: GripperWiring::default(),
+        }
+    }
+}
+
+impl Default for GripperWiring {
+    fn default() -> Self {
+        GripperWiring {
+            tool_output: true,
+            output: 1,
+            close_when_on: true,
+            valve: Valve::Monostable,
+            open_output: 2,
+            pulse_s: 0.1,
+            settle_s: 0.5,
+        }
+    }
+}
+
+fn config_error(field: &str, message: String) -> Error {
+    Error::Config {
+        field: field.to_string(),
+        message,
+    }
+}
+
+fn positive(field: &str, value: f64, unit: &str) -> Result<(), Error> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(config_error(
+            field,
+            format!("must be a finite number > 0 {unit}, got {value}"),
+        ))
+    }
+}
+
+impl DrlConfig {
+    /// Checks every value against what the controller accepts, naming the field on error.
+    pub fn validate(&self) -> Result<(), Error> {
+        positive("linear_speed_mm_s", self.linear_speed_mm_s, "mm/s")?;
+        positive("angular_speed_deg_s", self.angular_speed_deg_s, "deg/s")?;
+        positive("linear_accel_mm_s2", self.linear_accel_mm_s2, "mm/s^2")?;
+        positive("angular_accel_deg_s2", self.angular_accel_deg_s2, "deg/s^2")?;
+        self.gripper.validate()
+    }
+}
+
+impl GripperWiring {
+    /// The valid output indices for the configured output bank.
+    pub fn output_range(&self) -> std::ops::RangeInclusive<u8> {
+        if self.tool_output {
+            TOOL_OUTPUTS
+        } else {
+            BOX_OUTPUTS
+        }
+    }
+
+    fn check_index(&self, field: &str, index: u8) -> Result<(), Error> {
+        let range = self.output_range();
+        if range.contains(&index) {
+            Ok(())
+        } else {
+            let bank = if self.tool_output {
+                "flange (tool) outputs"
+            } else {
+                "control-box outputs"
+            };
+            Err(config_error(
+                &format!("gripper.{field}"),
+                format!(
+                    "{bank} are numbered {}..={}, got {index}",
+                    range.start(),
+                    range.end()
+                ),
+            ))
+        }
+    }
+
+    /// Checks output indices, pulse and settle times.
+    pub fn validate(&self) -> Result<(), Error> {
+        self.check_index("output", self.output)?;
+        if !(self.settle_s.is_finite() && self.settle_s >= 0.0) {
+            return Err(config_error(
+                "gripper.settle_s",
+                format!("must be a finite number >= 0 s, got {}", self.settle_s),
+            ));
+        }
+        if self.valve == Valve::Bistable {
+            self.check_index("open_output", self.open_output)?;
+            if self.open_output == self.output {
+                return Err(config_error(
+                    "gripper.open_output",
+                    format!(
+                        "a bistable valve needs two different outputs, both are {}",
+                        self.output
+                    ),
+                ));
+            }
+            positive("gripper.pulse_s", self.pulse_s, "s")?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_the_papers_cell() {
+        let config = DrlConfig::default();
+        config.validate().unwrap();
+        assert!(config.gripper.tool_output);
+        assert_eq!(config.gripper.output, 1);
+        assert_eq!(config.gripper.valve, Valve::Monostable);
+        assert_eq!(config.gripper.settle_s, 0.5);
+    }
+
+    #[test]
+    fn partial_toml_keeps_defaults() {
+        let config: DrlConfig =
+            toml::from_str("linear_speed_mm_s = 250.0\n[gripper]\noutput = 3\n").unwrap();
+        assert_eq!(config.linear_speed_mm_s, 250.0);
+        assert_eq!(config.gripper.output, 3);
+        assert_eq!(config.angular_speed_deg_s, 30.0);
+        assert_eq!(config.gripper.settle_s, 0.5);
+        config.validate().unwrap();
+    }
+
+    #[test]
+    fn unknown_fields_are_refused() {
+        let err = toml::from_str::<DrlConfig>("linear_speed = 1.0\n").unwrap_err();
+        assert!(err.to_string().contains("linear_speed"), "{err}");
+        let err = toml::from_str::<DrlConfig>("[gripper]\npolarity = 1\n").unwrap_err();
+        assert!(err.to_string().contains("polarity"), "{err}");
+    }
+
+    #[test]
+    fn out_of_range_values_are_named() {
+        let mut config = DrlConfig::default();
+        config.gripper.output = 7;
+        let text = config.validate().unwrap_err().to_string();
+        assert!(
+            text.contains("gripper.output") && text.contains("1..=6"),
+            "{text}"
+        );
+        config.gripper.tool_output = false;
+        config.validate().unwrap();
+        config.gripper.output = 17;
+        let text = config.validate().unwrap_err().to_string();
+        assert!(text.contains("1..=16"), "{text}");
+        config.gripper.output = 0;
+        assert!(config.validate().is_err());
+
+        let mut config = DrlConfig {
+            linear_speed_mm_s: 0.0,
+            ..DrlConfig::default()
+        };
+        let text = config.validate().unwrap_err().to_string();
+        assert!(text.contains("linear_speed_mm_s"), "{text}");
+        config.linear_speed_mm_s = f64::NAN;
+        assert!(config.validate().is_err());
+        config.linear_speed_mm_s = 100.0;
+        config.angular_accel_deg_s2 = -1.0;
+        assert!(config.validate().is_err());
+
+        let mut config = DrlConfig::default();
+        config.gripper.settle_s = -0.1;
+        assert!(config.validate().is_err());
+    }
+
+    #[test]
+    fn bistable_needs_two_outputs_and_a_pulse() {
+        let mut config = DrlConfig::default();
+        config.gripper.valve = Valve::Bistable;
+        config.validate().unwrap();
+        config.gripper.open_output = 1;
+        let text = config.validate().unwrap_err().to_string();
+        assert!(text.contains("gripper.open_output"), "{text}");
+        config.gripper.open_output = 9;
+        assert!(config.validate().is_err());
+        config.gripper.open_output = 2;
+        config.gripper.pulse_s = 0.0;
+        let text = config.validate().unwrap_err().to_string();
+        assert!(text.contains("gripper.pulse_s"), "{text}");
+        let parsed: DrlConfig = toml::from_str("[gripper]\nvalve = \"bistable\"\n").unwrap();
+        assert_eq!(parsed.gripper.valve, Valve::Bistable);
+    }
+}

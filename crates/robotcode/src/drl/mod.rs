@@ -1,0 +1,474 @@
+//! The Doosan DRL backend: one complete, runnable module per skill library, and task programs.
+//!
+//! Shape of a module (ROBOT-LANGUAGES.md §3.8, METHOD.md §9):
+//! header comment → `set_velx`/`set_accx` preamble (a `movel` without speed fails on the
+//! controller) → gripper helpers from [`DrlConfig`] → one user coordinate allocated once at
+//! module level (only when a skill needs one) → one `def` per skill. A skill in a parameter's
+//! frame re-targets that single user coordinate with `overwrite_user_cart_coord` on each call,
+//! so ids never leak however often a plan calls it.
+
+pub mod config;
+pub mod interp;
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+use geom::Pose;
+
+pub use config::{DrlConfig, GripperWiring, Valve};
+
+use crate::ident::check_identifier;
+use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
+use crate::posx::posx_from_pose;
+use crate::Error;
+
+/// Module-level variable holding the one user coordinate id (upper case: cannot collide with
+/// a safe identifier).
+pub const USER_COORD_VAR: &str = "SEMSKILL_UC";
+
+/// Decimals of every emitted number: 1e-4 mm and 1e-4° (≈ 2e-6 rad), far below the 0.01 mm /
+/// 0.01° replay tolerance.
+pub const DECIMALS: usize = 4;
+
+/// A number with [`DECIMALS`] fixed decimals, never `-0.0000`; non-finite numbers are refused.
+pub fn format_number(value: f64) -> Option<String> {
+    if !value.is_finite() {
+        return None;
+    }
+    let text = format!("{value:.DECIMALS$}");
+    if text.starts_with('-') && text[1..].bytes().all(|b| b == b'0' || b == b'.') {
+        Some(text[1..].to_string())
+    } else {
+        Some(text)
+    }
+}
+
+/// `posx(x, y, z, a, b, c)` of a pose (mm, deg, Doosan's ZYZ branch), or `None` if the pose
+/// is not finite.
+pub fn posx_literal(pose: &Pose) -> Option<String> {
+    let values = posx_from_pose(pose);
+    let mut parts = Vec::with_capacity(6);
+    for value in values {
+        parts.push(format_number(value)?);
+    }
+    Some(format!("posx({})", parts.join(", ")))
+}
+
+fn number(value: f64, field: &str) -> Result<String, Error> {
+    format_number(value).ok_or_else(|| Error::Config {
+        field: field.to_string(),
+        message: format!("not a finite number: {value}"),
+    })
+}
+
+/// Checks names, frame index and poses of every skill, and that names are unique.
+fn validate_skills(skills: &[SkillProgram]) -> Result<(), Error> {
+    let mut names = BTreeSet::new();
+    for skill in skills {
+        check_identifier(&skill.name, "skill name")?;
+        if !names.insert(skill.name.as_str()) {
+            return Err(Error::Skill {
+                skill: skill.name.clone(),
+                message: "defined twice".to_string(),
+            });
+        }
+        let mut params = BTreeSet::new();
+        for (index, param) in skill.params.iter().enumerate() {
+            check_identifier(
+                param,
+                &format!("parameter {index} of skill `{}`", skill.name),
+            )?;
+            if !params.insert(param.as_str()) {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!("parameter `{param}` appears twice"),
+                });
+            }
+        }
+        if let ProgramFrame::Param(index) = skill.frame {
+            if index >= skill.params.len() {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!(
+                        "frame is parameter {index}, but the skill has {} parameter(s)",
+                        skill.params.len()
+                    ),
+                });
+            }
+        }
+        for (index, waypoint) in skill.waypoints.iter().enumerate() {
+            if posx_literal(&waypoint.frame_from_tcp).is_none() {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!("waypoint {index} is not a finite pose"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn gripper_description(config: &DrlConfig) -> String {
+    let g = &config.gripper;
+    let bank = if g.tool_output {
+        "flange (tool) digital output"
+    } else {
+        "control-box digital output"
+    };
+    match g.valve {
+        Valve::Monostable => format!(
+            "monostable valve on {bank} {}, {} closes; settle {} s",
+            g.output,
+            if g.close_when_on { "ON" } else { "OFF" },
+            format_number(g.settle_s).unwrap_or_default()
+        ),
+        Valve::Bistable => format!(
+            "bistable valve, close coil on {bank} {}, open coil on {}, {} pulses of {} s; settle {} s",
+            g.output,
+            g.open_output,
+            if g.close_when_on { "active-high" } else { "active-low" },
+            format_number(g.pulse_s).unwrap_or_default(),
+            format_number(g.settle_s).unwrap_or_default()
+        ),
+    }
+}
+
+fn write_gripper_helpers(out: &mut String, config: &DrlConfig) -> Result<(), Error> {
+    let g = &config.gripper;
+    let set = if g.tool_output {
+        "set_tool_digital_output"
+    } else {
+        "set_digital_output"
+    };
+    let (active, inactive) = if g.close_when_on {
+        ("ON", "OFF")
+    } else {
+        ("OFF", "ON")
+    };
+    let settle = number(g.settle_s, "gripper.settle_s")?;
+    // Writing to a String cannot fail; the results are ignored on purpose.
+    match g.valve {
+        Valve::Monostable => {
+            let _ = writeln!(out, "GRIPPER_OUT = {}", g.output);
+            let _ = writeln!(out, "GRIPPER_SETTLE = {settle}");
+            out.push('\n');
+            for (name, level) in [("gripper_open", inactive), ("gripper_close", active)] {
+                let _ = writeln!(out, "def {name}(g=None):");
+                let _ = writeln!(out, "    {set}(GRIPPER_OUT, {level})");
+                let _ = writeln!(out, "    wait(GRIPPER_SETTLE)");
+                out.push('\n');
+            }
+        }
+        Valve::Bistable => {
+            let pulse = number(g.pulse_s, "gripper.pulse_s")?;
+            let _ = writeln!(out, "GRIPPER_OUT_CLOSE = {}", g.output);
+            let _ = writeln!(out, "GRIPPER_OUT_OPEN = {}", g.open_output);
+            let _ = writeln!(out, "GRIPPER_PULSE = {pulse}");
+            let _ = writeln!(out, "GRIPPER_SETTLE = {settle}");
+            out.push('\n');
+            for (name, coil, other) in [
+                ("gripper_open", "GRIPPER_OUT_OPEN", "GRIPPER_OUT_CLOSE"),
+                ("gripper_close", "GRIPPER_OUT_CLOSE", "GRIPPER_OUT_OPEN"),
+            ] {
+                let _ = writeln!(out, "def {name}(g=None):");
+                let _ = writeln!(out, "    {set}({other}, {inactive})");
+                let _ = writeln!(out, "    {set}({coil}, {active})");
+                let _ = writeln!(out, "    wait(GRIPPER_PULSE)");
+                let _ = writeln!(out, "    {set}({coil}, {inactive})");
+                let _ = writeln!(out, "    wait(GRIPPER_SETTLE)");
+                out.push('\n');
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_skill(out: &mut String, skill: &SkillProgram) -> Result<(), Error> {
+    let frame_text = match skill.frame {
+        ProgramFrame::World => "world frame (ref=DR_WORLD)".to_string(),
+        ProgramFrame::Param(index) => format!(
+            "frame of parameter `{}` (user coordinate {USER_COORD_VAR})",
+            skill.params[index]
+        ),
+    };
+    let _ = writeln!(
+        out,
+        "# skill {}: {} waypoint(s) in the {frame_text}; gripper {} at start",
+        skill.name,
+        skill.waypoints.len(),
+        if skill.gripper_closed_at_start {
+            "closed"
+        } else {
+            "open"
+        }
+    );
+    let _ = writeln!(out, "def {}({}):", skill.name, skill.params.join(", "));
+    let reference = match skill.frame {
+        ProgramFrame::World => "DR_WORLD",
+        ProgramFrame::Param(index) => {
+            let _ = writeln!(
+                out,
+                "    overwrite_user_cart_coord({USER_COORD_VAR}, {}, ref=DR_WORLD)",
+                skill.params[index]
+            );
+            USER_COORD_VAR
+        }
+    };
+    let steps = skill.steps();
+    if steps.is_empty() && skill.frame == ProgramFrame::World {
+        out.push_str("    pass\n");
+    }
+    for step in steps {
+        match step {
+            Step::Move(pose) => {
+                let literal = posx_literal(pose).ok_or_else(|| Error::Skill {
+                    skill: skill.name.clone(),
+                    message: "a waypoint is not a finite pose".to_string(),
+                })?;
+                let _ = writeln!(out, "    movel({literal}, ref={reference})");
+            }
+            Step::Gripper(GripperCommand::Open) => out.push_str("    gripper_open()\n"),
+            Step::Gripper(GripperCommand::Close) => out.push_str("    gripper_close()\n"),
+        }
+    }
+    out.push('\n');
+    Ok(())
+}
+
+/// One complete DRL module defining every skill (see the module documentation for its shape).
+///
+/// Refuses unsafe or duplicate names, a frame index outside the parameters, non-finite
+/// poses and an invalid configuration. The output is deterministic, ASCII, LF line ends.
+pub fn emit_module(skills: &[SkillProgram], config: &DrlConfig) -> Result<String, Error> {
+    config.validate()?;
+    validate_skills(skills)?;
+    let mut out = String::new();
+    out.push_str("# Doosan DRL module generated by semskill from kinaesthetic demonstrations.\n");
+    out.push_str("# Do not edit: re-run `semskill learn` to regenerate.\n");
+    out.push_str(
+        "# Units: posx(x, y, z, a, b, c) in mm and degrees, Euler ZYZ intrinsic\n\
+         #   (R = Rz(a) Ry(b) Rz(c)); speeds mm/s and deg/s; accelerations mm/s^2 and deg/s^2;\n\
+         #   times s.\n",
+    );
+    out.push_str(
+        "# Each skill takes, in parameter order, the world posx (ref=DR_WORLD) of the node\n\
+         #   bound to each parameter.\n",
+    );
+    let _ = writeln!(out, "# Gripper: {}.", gripper_description(config));
+    let _ = writeln!(
+        out,
+        "# Skills: {}",
+        if skills.is_empty() {
+            "(none)".to_string()
+        } else {
+            skills
+                .iter()
+                .map(|s| format!("{}({})", s.name, s.params.join(", ")))
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    );
+    out.push('\n');
+    out.push_str("# Motion preamble: the controller's default speed is 0 and movel would fail.\n");
+    let _ = writeln!(
+        out,
+        "set_velx({}, {})",
+        number(config.linear_speed_mm_s, "linear_speed_mm_s")?,
+        number(config.angular_speed_deg_s, "angular_speed_deg_s")?
+    );
+    let _ = writeln!(
+        out,
+        "set_accx({}, {})",
+        number(config.linear_accel_mm_s2, "linear_accel_mm_s2")?,
+        number(config.angular_accel_deg_s2, "angular_accel_deg_s2")?
+    );
+    out.push('\n');
+    out.push_str("# Gripper helpers (g, the gripper's pose, is accepted and unused).\n");
+    write_gripper_helpers(&mut out, config)?;
+    if skills
+        .iter()
+        .any(|s| matches!(s.frame, ProgramFrame::Param(_)))
+    {
+        out.push_str(
+            "# One user coordinate for all skills: allocated once here, re-targeted by each call.\n",
+        );
+        let _ = writeln!(
+            out,
+            "{USER_COORD_VAR} = set_user_cart_coord(posx(0, 0, 0, 0, 0, 0), ref=DR_WORLD)"
+        );
+        out.push('\n');
+    }
+    for skill in skills {
+        write_skill(&mut out, skill)?;
+    }
+    // One trailing newline, not a blank line.
+    while out.ends_with("\n\n") {
+        out.pop();
+    }
+    Ok(out)
+}
+
+/// The executable program of a plan: the module of `skills`, then one call per plan step
+/// with the world posx of each bound node.
+///
+/// Refuses a call of an unknown skill, a wrong number of arguments and non-finite poses.
+pub fn emit_task_program(
+    skills: &[SkillProgram],
+    calls: &[TaskCall],
+    config: &DrlConfig,
+) -> Result<String, Error> {
+    let mut out = emit_module(skills, config)?;
+    let mut body = String::new();
+    for (index, call) in calls.iter().enumerate() {
+        let call_error = |message: String| Error::Call {
+            index,
+            skill: call.skill.clone(),
+            message,
+        };
+        let skill = skills
+            .iter()
+            .find(|s| s.name == call.skill)
+            .ok_or_else(|| call_error("no skill of that name in the module".to_string()))?;
+        if call.args.len() != skill.params.len() {
+            return Err(call_error(format!(
+                "{} argument(s) given, the skill takes {}",
+                call.args.len(),
+                skill.params.len()
+            )));
+        }
+        let mut args = Vec::with_capacity(call.args.len());
+        for (arg_index, pose) in call.args.iter().enumerate() {
+            args.push(posx_literal(pose).ok_or_else(|| {
+                call_error(format!(
+                    "argument {arg_index} (`{}`) is not a finite pose",
+                    skill.params[arg_index]
+                ))
+            })?);
+        }
+        let _ = writeln!(body, "{}({})", skill.name, args.join(", "));
+    }
+    out.push('\n');
+    let _ = writeln!(
+        out,
+        "# Task program: {} call(s), each argument the world posx of the bound node.",
+        calls.len()
+    );
+    out.push_str(&body);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::ProgramWaypoint;
+
+    fn skill(name: &str, params: &[&str], frame: ProgramFrame) -> SkillProgram {
+        SkillProgram {
+            name: name.to_string(),
+            params: params.iter().map(|p| p.to_string()).collect(),
+            frame,
+            gripper_closed_at_start: false,
+            waypoints: vec![ProgramWaypoint {
+                frame_from_tcp: Pose::translation(0.0, 0.0, 0.2),
+                closed: true,
+            }],
+        }
+    }
+
+    #[test]
+    fn numbers_are_fixed_and_never_negative_zero() {
+        assert_eq!(format_number(0.0).unwrap(), "0.0000");
+        assert_eq!(format_number(-0.0).unwrap(), "0.0000");
+        assert_eq!(format_number(-0.00001).unwrap(), "0.0000");
+        assert_eq!(format_number(-0.00005001).unwrap(), "-0.0001");
+        assert_eq!(format_number(180.0).unwrap(), "180.0000");
+        assert_eq!(format_number(-12.345678).unwrap(), "-12.3457");
+        assert!(format_number(f64::NAN).is_none());
+        assert!(format_number(f64::INFINITY).is_none());
+    }
+
+    #[test]
+    fn refuses_unsafe_names() {
+        let config = DrlConfig::default();
+        let bad = skill("a\"); import os #", &["g"], ProgramFrame::World);
+        let err = emit_module(&[bad], &config).unwrap_err();
+        assert!(matches!(err, Error::Identifier { .. }), "{err}");
+        let bad = skill("pick", &["g", "wait"], ProgramFrame::World);
+        let text = emit_module(&[bad], &config).unwrap_err().to_string();
+        assert!(text.contains("parameter 1 of skill `pick`"), "{text}");
+        let bad = skill("pick", &["g", "g"], ProgramFrame::World);
+        assert!(emit_module(&[bad], &config).is_err());
+        let twice = [
+            skill("pick", &["g"], ProgramFrame::World),
+            skill("pick", &["g"], ProgramFrame::World),
+        ];
+        assert!(emit_module(&twice, &config).is_err());
+    }
+
+    #[test]
+    fn refuses_frame_outside_params_and_bad_poses() {
+        let config = DrlConfig::default();
+        let bad = skill("pick", &["g"], ProgramFrame::Param(1));
+        let text = emit_module(&[bad], &config).unwrap_err().to_string();
+        assert!(text.contains("frame is parameter 1"), "{text}");
+        let mut bad = skill("pick", &["g"], ProgramFrame::World);
+        bad.waypoints[0].frame_from_tcp = Pose::translation(f64::NAN, 0.0, 0.0);
+        let text = emit_module(&[bad], &config).unwrap_err().to_string();
+        assert!(text.contains("waypoint 0"), "{text}");
+    }
+
+    #[test]
+    fn refuses_invalid_config() {
+        let mut config = DrlConfig::default();
+        config.gripper.output = 0;
+        assert!(matches!(
+            emit_module(&[], &config),
+            Err(Error::Config { .. })
+        ));
+    }
+
+    #[test]
+    fn user_coordinate_only_when_needed_and_allocated_once() {
+        let config = DrlConfig::default();
+        let world = emit_module(&[skill("a", &["g"], ProgramFrame::World)], &config).unwrap();
+        assert!(!world.contains("set_user_cart_coord"));
+        let both = emit_module(
+            &[
+                skill("a", &["g", "c"], ProgramFrame::Param(1)),
+                skill("b", &["g", "c"], ProgramFrame::Param(0)),
+            ],
+            &config,
+        )
+        .unwrap();
+        assert_eq!(both.matches("set_user_cart_coord(").count(), 1);
+        assert_eq!(both.matches("overwrite_user_cart_coord(").count(), 2);
+        assert!(both.is_ascii());
+        assert!(both.ends_with(")\n") && !both.ends_with("\n\n"));
+    }
+
+    #[test]
+    fn task_program_checks_calls() {
+        let config = DrlConfig::default();
+        let skills = [skill("pick", &["g", "c"], ProgramFrame::Param(1))];
+        let call = |name: &str, n: usize| TaskCall {
+            skill: name.to_string(),
+            args: vec![Pose::identity(); n],
+        };
+        let text = emit_task_program(&skills, &[call("place", 2)], &config)
+            .unwrap_err()
+            .to_string();
+        assert!(text.contains("task call 0 (`place`)"), "{text}");
+        let text = emit_task_program(&skills, &[call("pick", 2), call("pick", 1)], &config)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            text.contains("task call 1") && text.contains("1 argument(s)"),
+            "{text}"
+        );
+        let program = emit_task_program(&skills, &[call("pick", 2)], &config).unwrap();
+        assert!(program.ends_with(
+            "pick(posx(0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000), \
+             posx(0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000))\n"
+        ));
+    }
+}

@@ -1,0 +1,147 @@
+//! The robot-program IR every backend consumes: a skill as frame + waypoints + gripper states.
+//!
+//! It is independent of the skill crate: the learner fills it from a learned skill, with names
+//! already mapped to safe identifiers (the backends check them again).
+
+use geom::Pose;
+
+/// The frame a skill's waypoints are expressed in (METHOD.md §8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProgramFrame {
+    /// The waypoints are world poses; moves use the world reference.
+    World,
+    /// The waypoints are relative to the pose of the skill parameter with this 0-based index,
+    /// passed to the skill function as a world posx when it is called.
+    Param(usize),
+}
+
+/// One waypoint: the TCP pose in the skill's frame and the gripper state there (σ).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProgramWaypoint {
+    /// `frame_from_tcp`: metres and quaternion, in the skill's [`ProgramFrame`].
+    pub frame_from_tcp: Pose,
+    /// True when the gripper is closed at this waypoint.
+    pub closed: bool,
+}
+
+/// One skill as a robot program: `def name(params): ...` in DRL.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkillProgram {
+    /// Function name; must be a safe identifier (see [`crate::ident`]).
+    pub name: String,
+    /// Parameter names in the order of the PDDL action's parameters; safe identifiers.
+    /// Each is bound to the world pose of a node when the skill is called.
+    pub params: Vec<String>,
+    /// Where the waypoints are expressed.
+    pub frame: ProgramFrame,
+    /// Gripper state before the first waypoint (σ at the start of the demonstration).
+    pub gripper_closed_at_start: bool,
+    /// Waypoints in demonstration order.
+    pub waypoints: Vec<ProgramWaypoint>,
+}
+
+/// One call of a task program: a skill and the world poses of the nodes bound to its
+/// parameters, in parameter order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskCall {
+    /// Name of the called skill.
+    pub skill: String,
+    /// `world_from_node` for each parameter, in parameter order.
+    pub args: Vec<Pose>,
+}
+
+/// A gripper command the backends emit between moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GripperCommand {
+    /// Open (σ goes closed → open).
+    Open,
+    /// Close (σ goes open → closed).
+    Close,
+}
+
+/// One step of Algorithm 1 after lowering: a move or a gripper command.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step<'a> {
+    /// Linear move to the waypoint's `frame_from_tcp`.
+    Move(&'a Pose),
+    /// Gripper command after the preceding move.
+    Gripper(GripperCommand),
+}
+
+impl SkillProgram {
+    /// The steps of Algorithm 1 (METHOD.md §9): for each waypoint a move, followed by a
+    /// gripper command when σ differs from the previous waypoint's (for the first waypoint,
+    /// from [`SkillProgram::gripper_closed_at_start`]).
+    pub fn steps(&self) -> Vec<Step<'_>> {
+        let mut steps = Vec::with_capacity(self.waypoints.len() * 2);
+        let mut closed = self.gripper_closed_at_start;
+        for waypoint in &self.waypoints {
+            steps.push(Step::Move(&waypoint.frame_from_tcp));
+            if waypoint.closed != closed {
+                steps.push(Step::Gripper(if waypoint.closed {
+                    GripperCommand::Close
+                } else {
+                    GripperCommand::Open
+                }));
+                closed = waypoint.closed;
+            }
+        }
+        steps
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn waypoint(z: f64, closed: bool) -> ProgramWaypoint {
+        ProgramWaypoint {
+            frame_from_tcp: Pose::translation(0.0, 0.0, z),
+            closed,
+        }
+    }
+
+    #[test]
+    fn gripper_commands_follow_sigma_changes() {
+        let skill = SkillProgram {
+            name: "pick".into(),
+            params: vec!["c".into()],
+            frame: ProgramFrame::Param(0),
+            gripper_closed_at_start: false,
+            waypoints: vec![
+                waypoint(0.2, false),
+                waypoint(0.1, true),
+                waypoint(0.2, true),
+                waypoint(0.3, false),
+            ],
+        };
+        let kinds: Vec<String> = skill
+            .steps()
+            .iter()
+            .map(|s| match s {
+                Step::Move(p) => format!("m{:.1}", p.translation.vector.z),
+                Step::Gripper(GripperCommand::Open) => "open".into(),
+                Step::Gripper(GripperCommand::Close) => "close".into(),
+            })
+            .collect();
+        assert_eq!(kinds, ["m0.2", "m0.1", "close", "m0.2", "m0.3", "open"]);
+    }
+
+    #[test]
+    fn first_waypoint_compares_with_start_state() {
+        let skill = SkillProgram {
+            name: "place".into(),
+            params: vec![],
+            frame: ProgramFrame::World,
+            gripper_closed_at_start: true,
+            waypoints: vec![waypoint(0.1, false)],
+        };
+        assert_eq!(
+            skill.steps(),
+            vec![
+                Step::Move(&skill.waypoints[0].frame_from_tcp),
+                Step::Gripper(GripperCommand::Open)
+            ]
+        );
+    }
+}
