@@ -411,7 +411,10 @@ impl Library {
             pruned: self.pruned.clone(),
         };
         // Serialising plain structs of strings, numbers and vectors cannot fail.
-        let mut text = serde_json::to_string_pretty(&file).unwrap_or_default();
+        let compact = serde_json::to_string(&file).unwrap_or_default();
+        let tree = parse_compact(compact.as_bytes(), &mut 0);
+        let mut text = String::new();
+        write_json(&mut text, &tree, 0, 0);
         text.push('\n');
         text
     }
@@ -527,5 +530,342 @@ impl Library {
             }
         }
         Ok(())
+    }
+}
+
+/// Longest line the JSON writer keeps on one line.
+const JSON_LINE_WIDTH: usize = 100;
+
+/// JSON as a tree that keeps key order (serde_json's `Value` sorts keys without a feature).
+enum Json {
+    Scalar(String),
+    Array(Vec<Json>),
+    Object(Vec<(String, Json)>),
+}
+
+/// Reads the compact text serde_json writes (no whitespace) into a [`Json`] tree.
+fn parse_compact(text: &[u8], pos: &mut usize) -> Json {
+    let at = |p: usize| text.get(p).copied().unwrap_or(b']');
+    match at(*pos) {
+        b'[' | b'{' => {
+            let object = at(*pos) == b'{';
+            let close = if object { b'}' } else { b']' };
+            *pos += 1;
+            let mut items = Vec::new();
+            let mut fields = Vec::new();
+            while *pos < text.len() && at(*pos) != close {
+                if object {
+                    let key = match parse_compact(text, pos) {
+                        Json::Scalar(k) => k,
+                        _ => String::new(),
+                    };
+                    *pos += 1; // ':'
+                    fields.push((key, parse_compact(text, pos)));
+                } else {
+                    items.push(parse_compact(text, pos));
+                }
+                if at(*pos) == b',' {
+                    *pos += 1;
+                }
+            }
+            *pos += 1;
+            if object {
+                Json::Object(fields)
+            } else {
+                Json::Array(items)
+            }
+        }
+        b'"' => {
+            let start = *pos;
+            *pos += 1;
+            while *pos < text.len() && at(*pos) != b'"' {
+                *pos += if at(*pos) == b'\\' { 2 } else { 1 };
+            }
+            *pos += 1;
+            Json::Scalar(String::from_utf8_lossy(&text[start..(*pos).min(text.len())]).into_owned())
+        }
+        _ => {
+            let start = *pos;
+            while *pos < text.len() && !matches!(at(*pos), b',' | b']' | b'}') {
+                *pos += 1;
+            }
+            Json::Scalar(String::from_utf8_lossy(&text[start..*pos]).into_owned())
+        }
+    }
+}
+
+/// One-line JSON with a space after `:` and `,`.
+fn compact_json(value: &Json) -> String {
+    match value {
+        Json::Scalar(s) => s.clone(),
+        Json::Array(items) => format!(
+            "[{}]",
+            items
+                .iter()
+                .map(compact_json)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Json::Object(fields) => format!(
+            "{{{}}}",
+            fields
+                .iter()
+                .map(|(k, v)| format!("{k}: {}", compact_json(v)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// Pretty JSON that keeps small values (atoms, poses, parameters) on one line. `used` is the
+/// width already taken on the current line (indentation and key).
+fn write_json(out: &mut String, value: &Json, indent: usize, used: usize) {
+    let compact = compact_json(value);
+    let pad = " ".repeat(indent + 2);
+    match value {
+        Json::Array(items) if used + compact.len() > JSON_LINE_WIDTH => {
+            out.push_str("[\n");
+            for (i, item) in items.iter().enumerate() {
+                out.push_str(&pad);
+                write_json(out, item, indent + 2, indent + 2);
+                out.push_str(if i + 1 < items.len() { ",\n" } else { "\n" });
+            }
+            out.push_str(&" ".repeat(indent));
+            out.push(']');
+        }
+        Json::Object(fields) if used + compact.len() > JSON_LINE_WIDTH => {
+            out.push_str("{\n");
+            for (i, (key, item)) in fields.iter().enumerate() {
+                out.push_str(&pad);
+                out.push_str(key);
+                out.push_str(": ");
+                write_json(out, item, indent + 2, indent + 2 + key.len() + 2);
+                out.push_str(if i + 1 < fields.len() { ",\n" } else { "\n" });
+            }
+            out.push_str(&" ".repeat(indent));
+            out.push('}');
+        }
+        _ => out.push_str(&compact),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::segment::{Source, Waypoint};
+    use semnet::{NodeInfo, Triplet};
+
+    fn scene(triplets: &[(&str, &str, &str)]) -> Snapshot {
+        let mut s = Snapshot::default();
+        let nodes = [
+            ("g", NodeKind::Gripper, "gripper", 0.3),
+            ("spot_a", NodeKind::Spot, "spot", 0.0),
+            ("spot_b", NodeKind::Spot, "spot", 0.1),
+            ("c1", NodeKind::Object, "cube", 0.0),
+            ("c2", NodeKind::Object, "cube", 0.1),
+        ];
+        for (id, kind, class, y) in nodes {
+            let pose = Pose::translation(0.4, y, 0.02);
+            s.nodes.insert(
+                id.into(),
+                NodeInfo {
+                    kind,
+                    class: class.into(),
+                    world_from_node: pose,
+                },
+            );
+        }
+        for (p, a, b) in triplets {
+            s.triplets.insert(Triplet::binary(p, a, b));
+        }
+        s
+    }
+
+    fn demo(index: usize, start: Snapshot, end: Snapshot) -> Demonstration {
+        Demonstration {
+            index,
+            source: Source {
+                recording: "r \"1\" [x], {y}.jsonl".into(),
+                first_line: 10 * index + 2,
+                last_line: 10 * index + 9,
+            },
+            g_start: start,
+            g_end: end,
+            waypoints: vec![Waypoint {
+                world_from_gripper: Pose::translation(0.4, 0.0, 0.2),
+                closed: false,
+            }],
+            gripper_closed_at_start: false,
+            duration_s: 1.5,
+        }
+    }
+
+    const EMPTY: (&str, &str, &str) = ("is_gripper_empty", "g", "g");
+
+    fn pick(cube: &str, spot: &str, other: &str, other_spot: &str) -> Demonstration {
+        let start = scene(&[
+            ("is_occupying_spot", cube, spot),
+            ("is_occupying_spot", other, other_spot),
+            EMPTY,
+            ("is_clear_from_top", cube, cube),
+            ("is_clear_from_top", other, other),
+        ]);
+        let end = scene(&[
+            ("is_holding", "g", cube),
+            ("is_spot_empty", spot, spot),
+            ("is_occupying_spot", other, other_spot),
+            ("is_clear_from_top", cube, cube),
+            ("is_clear_from_top", other, other),
+        ]);
+        demo(0, start, end)
+    }
+
+    #[test]
+    fn names_suffixes_and_pruning() {
+        let v = Vocabulary::table3();
+        let mut lib = Library::new();
+        assert_eq!(
+            lib.add(learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &v).expect("pick")),
+            Added::Kept("pick".into())
+        );
+        // The same skill on other nodes: identical up to renaming, pruned.
+        let again = learn_skill(&pick("c2", "spot_b", "c1", "spot_a"), &v).expect("pick");
+        assert_eq!(
+            lib.add(again),
+            Added::Pruned {
+                duplicate_of: "pick".into()
+            }
+        );
+        // Unstack: c1 stacked on c2.
+        let start = scene(&[
+            ("is_stacked_on", "c1", "c2"),
+            EMPTY,
+            ("is_clear_from_top", "c1", "c1"),
+        ]);
+        let end = scene(&[
+            ("is_holding", "g", "c1"),
+            ("is_clear_from_top", "c2", "c2"),
+            ("is_clear_from_top", "c1", "c1"),
+        ]);
+        let unstack = learn_skill(&demo(2, start, end), &v).expect("unstack");
+        assert_eq!(unstack.kind, SkillKind::Unstack);
+        assert_eq!(lib.add(unstack), Added::Kept("unstack".into()));
+        // A pick that also saw the gripper... different precondition: a second pick, suffixed.
+        let start = scene(&[("is_occupying_spot", "c1", "spot_a"), EMPTY]);
+        let end = scene(&[
+            ("is_holding", "g", "c1"),
+            ("is_spot_empty", "spot_a", "spot_a"),
+        ]);
+        assert_eq!(
+            lib.add(learn_skill(&demo(3, start, end), &v).expect("pick")),
+            Added::Kept("pick_2".into())
+        );
+        // Nothing held but c1 moved from spot_a to spot_b: non-atomic pick and place.
+        let start = scene(&[
+            ("is_occupying_spot", "c1", "spot_a"),
+            EMPTY,
+            ("is_spot_empty", "spot_b", "spot_b"),
+        ]);
+        let end = scene(&[
+            ("is_occupying_spot", "c1", "spot_b"),
+            EMPTY,
+            ("is_spot_empty", "spot_a", "spot_a"),
+        ]);
+        let pp = learn_skill(&demo(4, start, end), &v).expect("pick and place");
+        assert_eq!(
+            (pp.kind, pp.frame.parameter.clone()),
+            (SkillKind::PickAndPlace, None)
+        );
+        assert_eq!(lib.add(pp), Added::Kept("pick_and_place".into()));
+        // Nothing changed at all: skill_N with N its position.
+        let still = learn_skill(&demo(5, scene(&[EMPTY]), scene(&[EMPTY])), &v).expect("no-op");
+        assert_eq!(lib.add(still), Added::Kept("skill_4".into()));
+        assert_eq!(lib.pruned.len(), 1);
+
+        // skills.json round trip, hostile recording name included.
+        let text = lib.to_json_string();
+        assert_eq!(Library::from_json_str(&text).expect("round trip"), lib);
+        assert_eq!(
+            Library::from_json_str(&text)
+                .expect("round trip")
+                .to_json_string(),
+            text
+        );
+    }
+
+    #[test]
+    fn place_and_stack_take_their_frames_at_the_end() {
+        let v = Vocabulary::table3();
+        let held = [
+            ("is_holding", "g", "c1"),
+            ("is_spot_empty", "spot_b", "spot_b"),
+            ("is_clear_from_top", "c1", "c1"),
+        ];
+        let placed = [
+            ("is_occupying_spot", "c1", "spot_b"),
+            EMPTY,
+            ("is_clear_from_top", "c1", "c1"),
+        ];
+        let place = learn_skill(&demo(0, scene(&held), scene(&placed)), &v).expect("place");
+        assert_eq!(place.kind, SkillKind::Place);
+        assert_eq!(
+            (place.frame.parameter.as_deref(), place.frame.at),
+            (Some("s"), Some(FrameAt::End))
+        );
+        assert_eq!(place.frame.world_from_frame.p, [0.4, 0.1, 0.02]);
+        // The waypoint (0.4, 0, 0.2) in spot_b's frame.
+        let p = place.waypoints[0].frame_from_gripper.p;
+        assert!(
+            (p[0]).abs() < 1e-12 && (p[1] + 0.1).abs() < 1e-12 && (p[2] - 0.18).abs() < 1e-12,
+            "{p:?}"
+        );
+        let held = [
+            ("is_holding", "g", "c1"),
+            ("is_clear_from_top", "c2", "c2"),
+            ("is_clear_from_top", "c1", "c1"),
+        ];
+        let stacked = [
+            ("is_stacked_on", "c1", "c2"),
+            EMPTY,
+            ("is_clear_from_top", "c1", "c1"),
+        ];
+        let stack = learn_skill(&demo(0, scene(&held), scene(&stacked)), &v).expect("stack");
+        assert_eq!(stack.kind, SkillKind::Stack);
+        assert_eq!(stack.frame.parameter.as_deref(), Some("y"));
+        assert_eq!(stack.parameters[2].bound_to, "c2");
+    }
+
+    #[test]
+    fn bad_libraries_are_refused_with_a_reason() {
+        let v = Vocabulary::table3();
+        let mut lib = Library::new();
+        lib.add(learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &v).expect("pick"));
+        let good = lib.to_json_string();
+        let cases = [
+            (good.replace("semskill-skills", "other"), "format"),
+            (good.replace("\"version\": 1", "\"version\": 2"), "version"),
+            ("[1, 2".to_string(), "not a skill library"),
+            (
+                good.replace("\"name\": \"pick\"", "\"name\": \"a\\\"); import os #\""),
+                "safe identifier",
+            ),
+            (
+                good.replace("\"args\": [\"g\"]", "\"args\": [\"q\"]"),
+                "not a parameter",
+            ),
+            (
+                good.replace("\"parameter\": \"x\"", "\"parameter\": \"nope\""),
+                "frame.parameter",
+            ),
+            (
+                good.replace("\"duration_s\": 1.5", "\"duration_s\": \"long\""),
+                "expected f64 at line",
+            ),
+        ];
+        for (text, needle) in cases {
+            assert_ne!(text, good, "{needle}: the test must change the text");
+            let err = Library::from_json_str(&text).expect_err(needle).to_string();
+            assert!(err.contains(needle), "{needle}: {err}");
+        }
     }
 }
