@@ -9,7 +9,6 @@ pub mod drl;
 pub mod error;
 pub mod ident;
 pub mod ir;
-mod posx;
 
 pub use controller::{Controller, ControllerEvent, RecordingController};
 pub use drl::interp::RunStats;

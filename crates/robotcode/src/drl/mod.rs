@@ -19,7 +19,7 @@ pub use config::{DrlConfig, GripperWiring, Valve};
 
 use crate::ident::check_identifier;
 use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
-use crate::posx::posx_from_pose;
+use geom::posx_from_pose;
 use crate::Error;
 
 /// Module-level variable holding the one user coordinate id (upper case: cannot collide with

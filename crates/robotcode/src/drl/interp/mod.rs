@@ -22,7 +22,7 @@ use std::collections::BTreeMap;
 
 use geom::Pose;
 
-use crate::posx::pose_from_posx;
+use geom::pose_from_posx;
 use crate::{Controller, Error, InterpError};
 use parse::{Call, Def, Expr, Item, Pos, Program, Stmt};
 
