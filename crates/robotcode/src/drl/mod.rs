@@ -19,8 +19,8 @@ pub use config::{DrlConfig, GripperWiring, Valve};
 
 use crate::ident::check_identifier;
 use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
-use geom::posx_from_pose;
 use crate::Error;
+use geom::posx_from_pose;
 
 /// Module-level variable holding the one user coordinate id (upper case: cannot collide with
 /// a safe identifier).

@@ -22,8 +22,8 @@ use std::collections::BTreeMap;
 
 use geom::Pose;
 
-use geom::pose_from_posx;
 use crate::{Controller, Error, InterpError};
+use geom::pose_from_posx;
 use parse::{Call, Def, Expr, Item, Pos, Program, Stmt};
 
 pub use parse::parse_program;

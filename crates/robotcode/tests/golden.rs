@@ -1,0 +1,171 @@
+//! Golden tests of the DRL backend: the exact text of a module and a task program.
+//!
+//! `UPDATE_GOLDEN=1 cargo test -p robotcode --test golden` rewrites the files in
+//! `tests/golden/`; otherwise a mismatch fails with a line diff. Every golden is also run
+//! through the strict interpreter, so the checked-in text is known to execute.
+
+use std::path::PathBuf;
+
+use geom::{pose_from_posx, Pose};
+use robotcode::drl::{emit_module, emit_task_program, interp, DrlConfig, Valve};
+use robotcode::{ProgramFrame, ProgramWaypoint, RecordingController, SkillProgram, TaskCall};
+
+fn golden_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests")
+        .join("golden")
+        .join(name)
+}
+
+/// Lines of `expected` and `actual` that differ, `-` expected / `+` actual, with line numbers.
+fn line_diff(expected: &str, actual: &str) -> String {
+    let e: Vec<&str> = expected.lines().collect();
+    let a: Vec<&str> = actual.lines().collect();
+    let mut out = String::new();
+    for i in 0..e.len().max(a.len()) {
+        let (le, la) = (e.get(i), a.get(i));
+        if le != la {
+            if let Some(l) = le {
+                out.push_str(&format!("{:>4} - {l}\n", i + 1));
+            }
+            if let Some(l) = la {
+                out.push_str(&format!("{:>4} + {l}\n", i + 1));
+            }
+        }
+    }
+    out
+}
+
+fn check_golden(name: &str, actual: &str) {
+    let path = golden_path(name);
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::create_dir_all(path.parent().expect("golden dir")).expect("create golden dir");
+        std::fs::write(&path, actual).expect("write golden");
+        return;
+    }
+    let expected = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run with UPDATE_GOLDEN=1 to create it)",
+            path.display()
+        )
+    });
+    if expected != actual {
+        panic!(
+            "{} differs from the generated text (UPDATE_GOLDEN=1 rewrites it):\n{}",
+            path.display(),
+            line_diff(&expected, actual)
+        );
+    }
+}
+
+fn posx(p: [f64; 6]) -> Pose {
+    pose_from_posx(p)
+}
+
+fn waypoint(p: [f64; 6], closed: bool) -> ProgramWaypoint {
+    ProgramWaypoint {
+        frame_from_tcp: posx(p),
+        closed,
+    }
+}
+
+/// A stack-like skill: held cube `c` released on `s`, waypoints in the frame of `s`, tool down.
+fn stack_skill() -> SkillProgram {
+    SkillProgram {
+        name: "stack".into(),
+        params: vec!["g".into(), "c".into(), "s".into()],
+        frame: ProgramFrame::Param(2),
+        gripper_closed_at_start: true,
+        waypoints: vec![
+            waypoint([0.0, 0.0, 200.0, 0.0, 180.0, 12.5], true),
+            waypoint([1.25, -0.5, 75.0, 0.0, 180.0, 12.5], true),
+            waypoint([1.25, -0.5, 76.0, 0.0, 180.0, 12.5], false),
+            waypoint([0.0, 0.0, 200.0, 0.0, 180.0, 0.0], false),
+        ],
+    }
+}
+
+/// A pick skill in the frame of the picked cube.
+fn pick_skill() -> SkillProgram {
+    SkillProgram {
+        name: "pick".into(),
+        params: vec!["g".into(), "c".into(), "s".into()],
+        frame: ProgramFrame::Param(1),
+        gripper_closed_at_start: false,
+        waypoints: vec![
+            waypoint([0.0, 0.0, 150.0, 0.0, 180.0, -90.0], false),
+            waypoint([0.0, 0.0, 25.0, 0.0, 180.0, -90.0], true),
+            waypoint([0.0, 0.0, 150.0, 0.0, 180.0, -90.0], true),
+        ],
+    }
+}
+
+/// A place skill in the world frame, with a generic (non-gimbal) orientation.
+fn place_world_skill() -> SkillProgram {
+    SkillProgram {
+        name: "place".into(),
+        params: vec!["g".into(), "c".into(), "p".into()],
+        frame: ProgramFrame::World,
+        gripper_closed_at_start: true,
+        waypoints: vec![
+            waypoint([450.0, -120.0, 300.0, 30.0, 170.0, -45.0], true),
+            waypoint([450.0, -120.0, 130.0, 30.0, 170.0, -45.0], false),
+            waypoint([450.0, -120.0, 300.0, 0.0, 180.0, 0.0], false),
+        ],
+    }
+}
+
+fn run_through_interpreter(program: &str) -> RecordingController {
+    let mut recorder = RecordingController::default();
+    if let Err(err) = interp::run(program, &mut recorder) {
+        panic!("golden program does not run: {err}\n{program}");
+    }
+    recorder
+}
+
+#[test]
+fn golden_param_frame_module() {
+    let module = emit_module(&[stack_skill()], &DrlConfig::default()).expect("emit");
+    check_golden("stack_param_frame.drl", &module);
+    // Defining functions moves nothing.
+    assert!(run_through_interpreter(&module).move_targets().is_empty());
+}
+
+#[test]
+fn golden_world_frame_module() {
+    let module = emit_module(&[place_world_skill()], &DrlConfig::default()).expect("emit");
+    assert!(!module.contains("user_cart_coord"));
+    check_golden("place_world_frame.drl", &module);
+    run_through_interpreter(&module);
+}
+
+#[test]
+fn golden_task_program_bistable_box_outputs() {
+    let mut config = DrlConfig::default();
+    config.gripper.tool_output = false;
+    config.gripper.output = 9;
+    config.gripper.open_output = 10;
+    config.gripper.valve = Valve::Bistable;
+    config.gripper.pulse_s = 0.15;
+    config.gripper.settle_s = 0.4;
+    config.linear_speed_mm_s = 250.0;
+    let skills = [pick_skill(), stack_skill(), place_world_skill()];
+    let gripper = posx([400.0, 0.0, 400.0, 0.0, 180.0, 0.0]);
+    let cube = posx([500.0, 150.0, 25.0, 37.0, 0.0, 0.0]);
+    let spot = posx([500.0, 150.0, 0.0, 0.0, 0.0, 0.0]);
+    let other = posx([350.0, -200.0, 25.0, -15.0, 0.0, 0.0]);
+    let calls = [
+        TaskCall {
+            skill: "pick".into(),
+            args: vec![gripper, cube, spot],
+        },
+        TaskCall {
+            skill: "stack".into(),
+            args: vec![gripper, cube, other],
+        },
+    ];
+    let program = emit_task_program(&skills, &calls, &config).expect("emit");
+    check_golden("task_program.drl", &program);
+    let recorder = run_through_interpreter(&program);
+    assert_eq!(recorder.move_targets().len(), 7);
+}

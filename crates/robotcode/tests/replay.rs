@@ -1,0 +1,202 @@
+//! The replay requirement: a skill emitted as DRL, called with the demonstration's own frame
+//! pose and run through the strict interpreter, reproduces the demonstrated world waypoints
+//! (position ≤ 0.01 mm, rotation ≤ 0.01°), including tool-down (b = 180°) poses.
+
+use geom::{pose_from_posx, rotation_angle_between, translation_distance, Pose};
+use proptest::prelude::*;
+use robotcode::drl::{emit_task_program, interp, DrlConfig};
+use robotcode::{
+    ControllerEvent, ProgramFrame, ProgramWaypoint, RecordingController, SkillProgram, TaskCall,
+};
+
+const POSITION_TOLERANCE_M: f64 = 0.01e-3;
+const ROTATION_TOLERANCE_RAD: f64 = 0.01 * std::f64::consts::PI / 180.0;
+
+/// A posx with b snapped to 0° or 180° in two cases out of four (the gimbal cases).
+fn posx_strategy(xy_mm: f64, z_lo: f64, z_hi: f64) -> impl Strategy<Value = Pose> {
+    (
+        -xy_mm..xy_mm,
+        -xy_mm..xy_mm,
+        z_lo..z_hi,
+        -180.0..180.0f64,
+        0.0..180.0f64,
+        -180.0..180.0f64,
+        0u8..4,
+    )
+        .prop_map(|(x, y, z, a, b, c, snap)| {
+            let b = match snap {
+                0 => 180.0,
+                1 => 0.0,
+                2 => 180.0 - 1e-7,
+                _ => b,
+            };
+            pose_from_posx([x, y, z, a, b, c])
+        })
+}
+
+#[derive(Debug, Clone)]
+struct Case {
+    /// Index of the frame parameter, or `None` for a world-frame skill.
+    frame_param: Option<usize>,
+    param_count: usize,
+    world_from_frame: Pose,
+    other_args: Vec<Pose>,
+    /// Demonstrated world TCP poses and gripper states.
+    demonstration: Vec<(Pose, bool)>,
+    closed_at_start: bool,
+}
+
+fn case_strategy() -> impl Strategy<Value = Case> {
+    (1usize..5)
+        .prop_flat_map(|param_count| {
+            (
+                Just(param_count),
+                prop_oneof![
+                    Just(None),
+                    (0..param_count).prop_map(Some),
+                    (0..param_count).prop_map(Some),
+                ],
+                posx_strategy(800.0, -50.0, 400.0),
+                proptest::collection::vec(posx_strategy(800.0, -50.0, 400.0), param_count),
+                proptest::collection::vec((posx_strategy(900.0, 0.0, 700.0), any::<bool>()), 1..9),
+                any::<bool>(),
+            )
+        })
+        .prop_map(
+            |(param_count, frame_param, world_from_frame, other_args, demonstration, start)| Case {
+                frame_param,
+                param_count,
+                world_from_frame,
+                other_args,
+                demonstration,
+                closed_at_start: start,
+            },
+        )
+}
+
+fn skill_of(case: &Case) -> SkillProgram {
+    let frame_from_world = case.world_from_frame.inverse();
+    SkillProgram {
+        name: "demo_skill".into(),
+        params: (0..case.param_count).map(|i| format!("p{i}")).collect(),
+        frame: match case.frame_param {
+            Some(i) => ProgramFrame::Param(i),
+            None => ProgramFrame::World,
+        },
+        gripper_closed_at_start: case.closed_at_start,
+        waypoints: case
+            .demonstration
+            .iter()
+            .map(|(world_from_tcp, closed)| ProgramWaypoint {
+                // Algorithm 1 line 13: ^A T_g = A⁻¹ · ^w T_g (identity A for the world frame).
+                frame_from_tcp: match case.frame_param {
+                    Some(_) => frame_from_world * world_from_tcp,
+                    None => *world_from_tcp,
+                },
+                closed: *closed,
+            })
+            .collect(),
+    }
+}
+
+fn call_of(case: &Case) -> TaskCall {
+    let mut args = case.other_args.clone();
+    if let Some(i) = case.frame_param {
+        args[i] = case.world_from_frame;
+    }
+    TaskCall {
+        skill: "demo_skill".into(),
+        args,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn replay_reproduces_the_demonstrated_waypoints(case in case_strategy()) {
+        let config = DrlConfig::default();
+        let skill = skill_of(&case);
+        let program = emit_task_program(&[skill], &[call_of(&case)], &config)
+            .map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let mut recorder = RecordingController::default();
+        let stats = interp::run(&program, &mut recorder)
+            .map_err(|e| TestCaseError::fail(format!("{e}\n{program}")))?;
+        let targets = recorder.move_targets();
+        prop_assert_eq!(targets.len(), case.demonstration.len());
+        for (i, (target, (demonstrated, _))) in targets.iter().zip(&case.demonstration).enumerate() {
+            let distance = translation_distance(target, demonstrated);
+            let angle = rotation_angle_between(target, demonstrated);
+            prop_assert!(
+                distance <= POSITION_TOLERANCE_M,
+                "waypoint {} off by {} mm\n{}", i, distance * 1e3, program
+            );
+            prop_assert!(
+                angle <= ROTATION_TOLERANCE_RAD,
+                "waypoint {} off by {} deg\n{}", i, angle.to_degrees(), program
+            );
+        }
+        // The gripper switches exactly where σ changes, after the move to that waypoint.
+        let mut expected = Vec::new();
+        let mut closed = case.closed_at_start;
+        for (_, now_closed) in &case.demonstration {
+            expected.push("move");
+            if *now_closed != closed {
+                expected.push(if *now_closed { "close" } else { "open" });
+                closed = *now_closed;
+            }
+        }
+        let mut got = Vec::new();
+        for event in &recorder.events {
+            match event {
+                ControllerEvent::Move { .. } => got.push("move"),
+                ControllerEvent::Output { index: 1, on: true, .. } => got.push("close"),
+                ControllerEvent::Output { index: 1, on: false, .. } => got.push("open"),
+                ControllerEvent::Output { .. } => prop_assert!(false, "unexpected output {:?}", event),
+                ControllerEvent::Wait(_) => {}
+            }
+        }
+        prop_assert_eq!(got, expected);
+        prop_assert!(stats.user_coords_allocated <= 1);
+    }
+}
+
+#[test]
+fn calling_a_skill_many_times_does_not_leak_user_coordinates() {
+    let frame_skill = SkillProgram {
+        name: "pick".into(),
+        params: vec!["g".into(), "c".into()],
+        frame: ProgramFrame::Param(1),
+        gripper_closed_at_start: false,
+        waypoints: vec![
+            ProgramWaypoint {
+                frame_from_tcp: pose_from_posx([0.0, 0.0, 100.0, 0.0, 180.0, 0.0]),
+                closed: false,
+            },
+            ProgramWaypoint {
+                frame_from_tcp: pose_from_posx([0.0, 0.0, 20.0, 0.0, 180.0, 0.0]),
+                closed: true,
+            },
+        ],
+    };
+    let calls: Vec<TaskCall> = (0..100)
+        .map(|i| TaskCall {
+            skill: "pick".into(),
+            args: vec![
+                Pose::identity(),
+                pose_from_posx([400.0 + i as f64, 0.0, 25.0, 0.0, 0.0, i as f64]),
+            ],
+        })
+        .collect();
+    let program = emit_task_program(&[frame_skill], &calls, &DrlConfig::default()).unwrap();
+    let mut recorder = RecordingController::default();
+    let stats = interp::run(&program, &mut recorder).unwrap();
+    assert_eq!(stats.user_coords_allocated, 1);
+    assert_eq!(stats.user_coord_overwrites, 100);
+    assert_eq!(stats.moves, 200);
+    // The last call went to its own cube, not a stale frame.
+    let last = recorder.move_targets()[199];
+    let expected = pose_from_posx([499.0, 0.0, 45.0, 0.0, 180.0, -99.0]);
+    assert!(translation_distance(&last, &expected) < 1e-9);
+    assert!(rotation_angle_between(&last, &expected) < 1e-9);
+}
