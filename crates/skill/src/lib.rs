@@ -9,7 +9,6 @@ pub mod domain;
 pub mod effects;
 pub mod error;
 pub mod frame;
-mod ids;
 pub mod library;
 pub mod lift;
 pub mod segment;

@@ -21,11 +21,11 @@
 use crate::effects::ground_skill;
 use crate::error::{Context, Error};
 use crate::frame::{choose_frame, Branch, FrameAt};
-use crate::ids::is_safe_identifier;
 use crate::lift::{lift, parameters, LiftedAtom, Parameter};
 use crate::segment::Demonstration;
 use geom::Pose;
 use semnet::{NodeKind, Snapshot, Vocabulary};
+use sensing::ids::is_safe_identifier;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 

@@ -9,8 +9,8 @@
 use crate::effects::{kind_class, GroundSkill};
 use crate::error::{Context, Error};
 use crate::frame::natural_cmp;
-use crate::ids::safe_identifier;
 use semnet::{class_predicate, NodeKind, Snapshot, Triplet};
+use sensing::ids::safe_identifier;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// A parameter of a lifted skill.
