@@ -518,3 +518,102 @@ fn huge_or_hostile_input_does_not_panic() {
         assert!(run(program, &mut recorder).is_err(), "{program:?}");
     }
 }
+
+/// Fragments a hostile or broken program is made of.
+const FRAGMENTS: &[&str] = &[
+    "def ",
+    "f",
+    "(",
+    ")",
+    ",",
+    "=",
+    ":",
+    "-",
+    "1",
+    "0.5",
+    "posx",
+    "movel",
+    "ref",
+    "DR_WORLD",
+    "ON",
+    "None",
+    "wait",
+    "set_velx",
+    "set_user_cart_coord",
+    "overwrite_user_cart_coord",
+    "set_tool_digital_output",
+    "\n",
+    "\n    ",
+    " ",
+    "#",
+    "\"",
+    "'",
+    ".",
+    "[",
+    "@",
+    "\t",
+    "\r\n",
+    "import",
+    "if",
+    "x",
+    "g",
+    "101",
+    "9999999",
+    "\u{e9}",
+    "pass",
+];
+
+proptest::proptest! {
+    #[test]
+    fn arbitrary_programs_never_panic(picks in proptest::collection::vec(0..FRAGMENTS.len(), 0..60)) {
+        let program: String = picks.iter().map(|&i| FRAGMENTS[i]).collect();
+        let mut recorder = RecordingController::default();
+        let _ = run(&program, &mut recorder);
+    }
+
+    #[test]
+    fn arbitrary_bytes_never_panic(text in "\\PC{0,200}") {
+        let mut recorder = RecordingController::default();
+        let _ = run(&text, &mut recorder);
+    }
+
+    #[test]
+    fn every_valid_configuration_emits_a_runnable_module(
+        tool in proptest::bool::ANY,
+        output in 1u8..=6,
+        open_offset in 1u8..=5,
+        close_when_on in proptest::bool::ANY,
+        bistable in proptest::bool::ANY,
+        settle in 0.0..2.0f64,
+        pulse in 0.01..1.0f64,
+        speed in 1.0..1000.0f64,
+    ) {
+        let mut config = crate::drl::DrlConfig::default();
+        config.gripper.tool_output = tool;
+        config.gripper.output = output;
+        config.gripper.open_output = (output - 1 + open_offset) % 6 + 1;
+        config.gripper.close_when_on = close_when_on;
+        config.gripper.valve = if bistable { crate::drl::Valve::Bistable } else { crate::drl::Valve::Monostable };
+        config.gripper.settle_s = settle;
+        config.gripper.pulse_s = pulse;
+        config.linear_speed_mm_s = speed;
+        let skill = crate::ir::SkillProgram {
+            name: "pick".into(),
+            params: vec!["g".into(), "c".into()],
+            frame: crate::ir::ProgramFrame::Param(1),
+            gripper_closed_at_start: false,
+            waypoints: vec![crate::ir::ProgramWaypoint {
+                frame_from_tcp: Pose::translation(0.0, 0.0, 0.1),
+                closed: true,
+            }],
+        };
+        let call = crate::ir::TaskCall { skill: "pick".into(), args: vec![Pose::identity(); 2] };
+        let program = crate::drl::emit_task_program(&[skill], &[call], &config).unwrap();
+        let (_, recorder) = run_ok(&program);
+        // Closing drives the close output to the active level at some point.
+        let active = close_when_on;
+        let closes = recorder.events.iter().any(|e| matches!(e,
+            ControllerEvent::Output { tool: t, index, on } if *t == tool && *index == output && *on == active));
+        proptest::prop_assert!(closes, "{:?}", recorder.events);
+    }
+}
