@@ -1,1 +1,55 @@
-//! (being written)
+//! The simulated tabletop cell: rigid-body physics, robot, gripper, noisy camera, virtual teachers.
+//!
+//! - [`cell`]: the cell's configuration (TOML), the paper's cell embedded as the default.
+//! - [`world`]: the rapier3d rigid-body world (table, objects, kinematic gripper, grasping).
+//! - [`robot`]: [`robot::SimRobot`], a [`robotcode::Controller`] that moves the TCP in straight
+//!   lines, drives the gripper from digital outputs and records camera frames.
+//! - [`teacher`]: virtual teachers giving kinaesthetic demonstrations, written as recordings.
+//!
+//! Invariant: what leaves this crate as perception is produced by the camera model only
+//! (noise, flips, dropouts, occlusion). Ground truth ([`world::World::object_poses`]) is for the
+//! camera, for a teacher planning its own hand motion, and for test assertions.
+
+pub mod cell;
+pub mod robot;
+pub mod teacher;
+pub mod world;
+
+pub use cell::{Arrangement, Cell, Placement};
+// pub use robot::SimRobot;
+// pub use teacher::{paper_teachers, record_teacher, Recording, TeacherProfile};
+pub use world::World;
+
+/// Everything that can go wrong in the simulator.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{source_name}: {message}")]
+    Config {
+        source_name: String,
+        message: String,
+    },
+    #[error("{source_name}: field {field}: {message}")]
+    Invalid {
+        source_name: String,
+        field: String,
+        message: String,
+    },
+    #[error("arrangement {arrangement}: {message}")]
+    Arrangement {
+        arrangement: String,
+        message: String,
+    },
+    #[error("physics: {0}")]
+    Physics(String),
+    #[error("robot: {0}")]
+    Robot(String),
+    #[error("teacher #{teacher}, step {step} ({action}): {message}")]
+    Teacher {
+        teacher: u32,
+        step: usize,
+        action: String,
+        message: String,
+    },
+    #[error("recording: {0}")]
+    Recording(String),
+}

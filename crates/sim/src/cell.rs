@@ -1,0 +1,714 @@
+//! The cell's configuration (TOML, strict): table, robot, gripper, spots, objects, camera, physics.
+//!
+//! The paper's cell is embedded as the default (`config/paper-cell.toml`). Every other layout
+//! is a file of the same shape; unknown fields are refused so that a typo is an error rather
+//! than a silently ignored setting.
+
+use crate::Error;
+use geom::Pose;
+use sensing::noise::{Camera, CameraNoise};
+use sensing::{ClassDecl, Header, SpotDecl};
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// The paper's cell, as shipped.
+pub const PAPER_CELL_TOML: &str = include_str!("../config/paper-cell.toml");
+
+/// A pose in a configuration file: position in metres, quaternion `[x, y, z, w]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseConfig {
+    pub p: [f64; 3],
+    #[serde(default = "identity_q")]
+    pub q: [f64; 4],
+}
+
+fn identity_q() -> [f64; 4] {
+    [0.0, 0.0, 0.0, 1.0]
+}
+
+impl PoseConfig {
+    /// The pose (quaternion normalised; validation has refused far-from-unit ones).
+    pub fn pose(&self) -> Pose {
+        geom::pose_from_pq(self.p, self.q)
+    }
+}
+
+/// The whole cell.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellConfig {
+    pub name: String,
+    pub table: TableConfig,
+    pub robot: RobotConfig,
+    pub gripper: GripperConfig,
+    pub spots: Vec<SpotConfig>,
+    pub classes: BTreeMap<String, ClassConfig>,
+    pub objects: Vec<ObjectConfig>,
+    /// The arrangement the cell starts in.
+    pub initial: Vec<Placement>,
+    pub camera: CameraConfig,
+    pub physics: PhysicsConfig,
+}
+
+/// A horizontal table top; world z up.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableConfig {
+    /// Height of the table surface in the world frame.
+    pub surface_z_m: f64,
+    /// Centre of the table top (x, y).
+    pub center_m: [f64; 2],
+    /// Extent of the table top along world x and y.
+    pub size_m: [f64; 2],
+    pub friction: f64,
+}
+
+/// The arm: only what the simulator needs (base, reach, a rest pose).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    pub model: String,
+    /// `world_from_base`.
+    pub base: PoseConfig,
+    /// Maximum distance from the base origin to the TCP.
+    pub reach_m: f64,
+    /// `world_from_tcp` at rest (start of every program and recording).
+    pub home: PoseConfig,
+}
+
+/// A parallel-finger gripper. Tool frame: origin at the TCP between the fingertips, z along the
+/// approach direction, fingers closing along y, pads `finger_depth_m` wide along x.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GripperConfig {
+    pub id: String,
+    /// Gap between the pads when open.
+    pub opening_m: f64,
+    /// The widest object the closed fingers can hold.
+    pub max_grasp_width_m: f64,
+    /// Pad length from the fingertips back toward the flange (along −tool z).
+    pub finger_length_m: f64,
+    /// Pad width along tool x.
+    pub finger_depth_m: f64,
+    /// Pad thickness along tool y.
+    pub finger_thickness_m: f64,
+    /// Minimum overlap of pads and object along tool z for a grasp to hold.
+    pub min_grip_depth_m: f64,
+    pub wiring: WiringConfig,
+}
+
+/// Which digital output drives the gripper's valve (monostable: one output).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct WiringConfig {
+    /// True: a flange output (`set_tool_digital_output`); false: a control box output.
+    pub tool_output: bool,
+    pub output: u8,
+    /// True when switching the output ON closes the gripper.
+    pub on_closes: bool,
+}
+
+/// A spot: a place on the table with a rectangular footprint.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpotConfig {
+    pub id: String,
+    /// `world_from_spot`, z up, on the table surface.
+    pub pose: PoseConfig,
+    pub size_m: [f64; 2],
+}
+
+/// An object class: its bounding box (the simulator models objects as boxes of that size).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClassConfig {
+    pub size_m: [f64; 3],
+}
+
+/// One object in the cell.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectConfig {
+    pub id: String,
+    pub class: String,
+    pub mass_kg: f64,
+    pub friction: f64,
+}
+
+/// The camera: where it is, its frame rate and the noise of ROBOT-LANGUAGES.md §8 (the fields
+/// of [`sensing::noise::CameraNoise`]).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraConfig {
+    pub frame_rate_hz: f64,
+    /// `world_from_camera`, OpenCV optical frame (z along the optical axis).
+    pub pose: PoseConfig,
+    pub sigma_lateral_m: f64,
+    pub sigma_depth_m: f64,
+    pub sigma_yaw_rad: f64,
+    pub sigma_tilt_rad: f64,
+    pub flip_probability: f64,
+    pub dropout_probability: f64,
+    pub bias_depth_max_m: f64,
+    pub bias_lateral_max_m: f64,
+}
+
+impl CameraConfig {
+    /// The noise model of this camera.
+    pub fn noise(&self) -> CameraNoise {
+        CameraNoise {
+            sigma_lateral_m: self.sigma_lateral_m,
+            sigma_depth_m: self.sigma_depth_m,
+            sigma_yaw_rad: self.sigma_yaw_rad,
+            sigma_tilt_rad: self.sigma_tilt_rad,
+            flip_probability: self.flip_probability,
+            dropout_probability: self.dropout_probability,
+            bias_depth_max_m: self.bias_depth_max_m,
+            bias_lateral_max_m: self.bias_lateral_max_m,
+        }
+    }
+
+    /// The camera, deterministic for `seed`.
+    pub fn camera(&self, seed: u64) -> Camera {
+        Camera::new(self.noise(), self.pose.pose(), seed)
+    }
+}
+
+/// The rigid-body integration.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// The fixed step; every advance of time is a whole number of these.
+    pub time_step_s: f64,
+    pub solver_iterations: usize,
+    pub gravity_m_per_s2: f64,
+    /// Rapier's `length_unit`: its tolerances scale with it.
+    pub length_unit_m: f64,
+    /// Longest time settling may take before the world reports objects still moving.
+    pub settle_max_s: f64,
+}
+
+/// Where one object rests: on a spot (directly on the table) or on another object.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    pub object: String,
+    /// A spot id or an object id.
+    pub on: String,
+}
+
+/// An arrangement of objects on spots and on each other (a scene, in symbolic terms).
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
+pub struct Arrangement {
+    /// Sorted by object id (see [`Arrangement::new`]).
+    pub placements: Vec<Placement>,
+}
+
+impl Arrangement {
+    /// An arrangement from placements, sorted by object id so equal arrangements compare equal.
+    pub fn new(mut placements: Vec<Placement>) -> Arrangement {
+        placements.sort();
+        Arrangement { placements }
+    }
+
+    /// From stacks: `(spot, [bottom, …, top])`.
+    pub fn from_stacks(stacks: &[(&str, &[&str])]) -> Arrangement {
+        let mut placements = Vec::new();
+        for (spot, objects) in stacks {
+            let mut below = (*spot).to_string();
+            for object in *objects {
+                placements.push(Placement {
+                    object: (*object).to_string(),
+                    on: below.clone(),
+                });
+                below = (*object).to_string();
+            }
+        }
+        Arrangement::new(placements)
+    }
+
+    /// What `object` rests on.
+    pub fn support_of(&self, object: &str) -> Option<&str> {
+        self.placements
+            .iter()
+            .find(|p| p.object == object)
+            .map(|p| p.on.as_str())
+    }
+
+    /// What rests on `support`, if anything.
+    pub fn on_top_of(&self, support: &str) -> Option<&str> {
+        self.placements
+            .iter()
+            .find(|p| p.on == support)
+            .map(|p| p.object.as_str())
+    }
+
+    /// The stack standing on `spot`, bottom first.
+    pub fn stack_on(&self, spot: &str) -> Vec<String> {
+        let mut stack = Vec::new();
+        let mut below = spot.to_string();
+        while let Some(above) = self.on_top_of(&below) {
+            if stack.iter().any(|s: &String| s == above) || stack.len() > self.placements.len() {
+                break; // a cycle: validation refuses these, never loop
+            }
+            stack.push(above.to_string());
+            below = above.to_string();
+        }
+        stack
+    }
+
+    /// A compact description, `spot_a:[cube_red,cube_yellow] spot_b:[] …`, spots in the order given.
+    pub fn describe(&self, spot_ids: &[String]) -> String {
+        spot_ids
+            .iter()
+            .map(|s| format!("{s}:[{}]", self.stack_on(s).join(",")))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+/// A validated cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cell {
+    config: CellConfig,
+}
+
+impl Cell {
+    /// The paper's cell (embedded).
+    pub fn paper() -> Result<Cell, Error> {
+        Cell::from_toml_str(PAPER_CELL_TOML, "paper-cell.toml (embedded)")
+    }
+
+    /// Parses and validates a cell file's text; `source` names it in errors.
+    pub fn from_toml_str(text: &str, source: &str) -> Result<Cell, Error> {
+        let config: CellConfig = toml::from_str(text).map_err(|e| Error::Config {
+            source_name: source.to_string(),
+            message: e.to_string(),
+        })?;
+        Cell::from_config(config, source)
+    }
+
+    /// Reads a cell file.
+    pub fn from_path(path: &Path) -> Result<Cell, Error> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Config {
+            source_name: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Cell::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Validates a configuration built in code.
+    pub fn from_config(config: CellConfig, source: &str) -> Result<Cell, Error> {
+        validate(&config).map_err(|(field, message)| Error::Invalid {
+            source_name: source.to_string(),
+            field,
+            message,
+        })?;
+        Ok(Cell { config })
+    }
+
+    pub fn config(&self) -> &CellConfig {
+        &self.config
+    }
+
+    /// The recording header for this cell (gripper, spots in file order, classes, robot).
+    pub fn header(&self) -> Header {
+        let c = &self.config;
+        Header {
+            gripper_id: c.gripper.id.clone(),
+            spots: c
+                .spots
+                .iter()
+                .map(|s| SpotDecl {
+                    id: s.id.clone(),
+                    world_from_spot: s.pose.pose(),
+                    size_m: s.size_m,
+                })
+                .collect(),
+            classes: c
+                .classes
+                .iter()
+                .map(|(name, class)| {
+                    (
+                        name.clone(),
+                        ClassDecl {
+                            size_m: class.size_m,
+                        },
+                    )
+                })
+                .collect(),
+            robot: Some(c.robot.model.clone()),
+        }
+    }
+
+    /// The arrangement the cell starts in.
+    pub fn initial_arrangement(&self) -> Arrangement {
+        Arrangement::new(self.config.initial.clone())
+    }
+
+    pub fn spot_ids(&self) -> Vec<String> {
+        self.config.spots.iter().map(|s| s.id.clone()).collect()
+    }
+
+    pub fn object_ids(&self) -> Vec<String> {
+        self.config.objects.iter().map(|o| o.id.clone()).collect()
+    }
+
+    pub fn spot(&self, id: &str) -> Option<&SpotConfig> {
+        self.config.spots.iter().find(|s| s.id == id)
+    }
+
+    pub fn object(&self, id: &str) -> Option<&ObjectConfig> {
+        self.config.objects.iter().find(|o| o.id == id)
+    }
+
+    /// Bounding-box size of an object (from its class).
+    pub fn object_size(&self, id: &str) -> Option<[f64; 3]> {
+        let object = self.object(id)?;
+        self.config.classes.get(&object.class).map(|c| c.size_m)
+    }
+
+    /// Checks an arrangement against this cell: every object placed exactly once, supports
+    /// exist, no cycles, at most one thing directly on each support.
+    pub fn check_arrangement(&self, arrangement: &Arrangement) -> Result<(), Error> {
+        check_arrangement(&self.config, &arrangement.placements).map_err(|message| {
+            Error::Arrangement {
+                arrangement: format!("{:?}", arrangement.placements),
+                message,
+            }
+        })
+    }
+
+    /// World pose of every object's centre when `arrangement` is built exactly (objects upright,
+    /// centred, yaw of the spot), sorted by object id.
+    pub fn arrangement_poses(
+        &self,
+        arrangement: &Arrangement,
+    ) -> Result<Vec<(String, Pose)>, Error> {
+        self.check_arrangement(arrangement)?;
+        let mut poses: BTreeMap<String, Pose> = BTreeMap::new();
+        for spot in &self.config.spots {
+            // Bottom surface pose of the next object in the stack.
+            let mut world_from_base = spot.pose.pose();
+            for object in arrangement.stack_on(&spot.id) {
+                let height = self.object_size(&object).map(|s| s[2]).unwrap_or(0.0);
+                let lift = geom::nalgebra::Translation3::new(0.0, 0.0, height / 2.0);
+                poses.insert(object.clone(), world_from_base * lift);
+                world_from_base = world_from_base * lift * lift;
+            }
+        }
+        Ok(poses.into_iter().collect())
+    }
+}
+
+fn finite(values: &[f64]) -> bool {
+    values.iter().all(|v| v.is_finite())
+}
+
+fn check_pose(field: &str, pose: &PoseConfig) -> Result<(), (String, String)> {
+    if !finite(&pose.p) || !finite(&pose.q) {
+        return Err((field.to_string(), "non-finite number".to_string()));
+    }
+    let norm = pose.q.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if (norm - 1.0).abs() > 1e-3 {
+        return Err((
+            format!("{field}.q"),
+            format!("quaternion norm {norm} is not 1"),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(field: &str, value: f64) -> Result<(), (String, String)> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err((
+            field.to_string(),
+            format!("must be a positive number, got {value}"),
+        ))
+    }
+}
+
+fn unit_interval(field: &str, value: f64) -> Result<(), (String, String)> {
+    if value.is_finite() && (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err((field.to_string(), format!("must be in [0, 1], got {value}")))
+    }
+}
+
+fn non_negative(field: &str, value: f64) -> Result<(), (String, String)> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err((field.to_string(), format!("must be ≥ 0, got {value}")))
+    }
+}
+
+fn validate(c: &CellConfig) -> Result<(), (String, String)> {
+    if !c.table.surface_z_m.is_finite() || !finite(&c.table.center_m) {
+        return Err(("table".into(), "non-finite number".into()));
+    }
+    positive("table.size_m[0]", c.table.size_m[0])?;
+    positive("table.size_m[1]", c.table.size_m[1])?;
+    non_negative("table.friction", c.table.friction)?;
+
+    check_pose("robot.base", &c.robot.base)?;
+    check_pose("robot.home", &c.robot.home)?;
+    positive("robot.reach_m", c.robot.reach_m)?;
+
+    let g = &c.gripper;
+    if g.id.is_empty() {
+        return Err(("gripper.id".into(), "empty id".into()));
+    }
+    positive("gripper.opening_m", g.opening_m)?;
+    positive("gripper.max_grasp_width_m", g.max_grasp_width_m)?;
+    if g.max_grasp_width_m > g.opening_m {
+        return Err((
+            "gripper.max_grasp_width_m".into(),
+            "larger than the opening".into(),
+        ));
+    }
+    positive("gripper.finger_length_m", g.finger_length_m)?;
+    positive("gripper.finger_depth_m", g.finger_depth_m)?;
+    positive("gripper.finger_thickness_m", g.finger_thickness_m)?;
+    non_negative("gripper.min_grip_depth_m", g.min_grip_depth_m)?;
+    if g.min_grip_depth_m > g.finger_length_m {
+        return Err((
+            "gripper.min_grip_depth_m".into(),
+            "longer than the fingers".into(),
+        ));
+    }
+    let max_output = if g.wiring.tool_output { 6 } else { 16 };
+    if g.wiring.output == 0 || g.wiring.output > max_output {
+        return Err((
+            "gripper.wiring.output".into(),
+            format!("must be 1…{max_output}, got {}", g.wiring.output),
+        ));
+    }
+
+    let mut ids = BTreeSet::new();
+    ids.insert(g.id.clone());
+    for (i, s) in c.spots.iter().enumerate() {
+        let field = format!("spots[{i}]");
+        if s.id.is_empty() || !ids.insert(s.id.clone()) {
+            return Err((
+                format!("{field}.id"),
+                format!("empty or duplicate id {:?}", s.id),
+            ));
+        }
+        check_pose(&format!("{field}.pose"), &s.pose)?;
+        positive(&format!("{field}.size_m[0]"), s.size_m[0])?;
+        positive(&format!("{field}.size_m[1]"), s.size_m[1])?;
+    }
+    for (name, class) in &c.classes {
+        for (k, v) in class.size_m.iter().enumerate() {
+            positive(&format!("classes.{name}.size_m[{k}]"), *v)?;
+        }
+    }
+    if c.objects.is_empty() {
+        return Err(("objects".into(), "the cell has no objects".into()));
+    }
+    for (i, o) in c.objects.iter().enumerate() {
+        let field = format!("objects[{i}]");
+        if o.id.is_empty() || !ids.insert(o.id.clone()) {
+            return Err((
+                format!("{field}.id"),
+                format!("empty or duplicate id {:?}", o.id),
+            ));
+        }
+        if !c.classes.contains_key(&o.class) {
+            return Err((
+                format!("{field}.class"),
+                format!("undeclared class {:?}", o.class),
+            ));
+        }
+        positive(&format!("{field}.mass_kg"), o.mass_kg)?;
+        non_negative(&format!("{field}.friction"), o.friction)?;
+    }
+    check_arrangement(c, &c.initial).map_err(|m| ("initial".to_string(), m))?;
+
+    let cam = &c.camera;
+    positive("camera.frame_rate_hz", cam.frame_rate_hz)?;
+    check_pose("camera.pose", &cam.pose)?;
+    non_negative("camera.sigma_lateral_m", cam.sigma_lateral_m)?;
+    non_negative("camera.sigma_depth_m", cam.sigma_depth_m)?;
+    non_negative("camera.sigma_yaw_rad", cam.sigma_yaw_rad)?;
+    non_negative("camera.sigma_tilt_rad", cam.sigma_tilt_rad)?;
+    unit_interval("camera.flip_probability", cam.flip_probability)?;
+    unit_interval("camera.dropout_probability", cam.dropout_probability)?;
+    non_negative("camera.bias_depth_max_m", cam.bias_depth_max_m)?;
+    non_negative("camera.bias_lateral_max_m", cam.bias_lateral_max_m)?;
+
+    let ph = &c.physics;
+    positive("physics.time_step_s", ph.time_step_s)?;
+    if ph.time_step_s > 0.05 {
+        return Err(("physics.time_step_s".into(), "larger than 50 ms".into()));
+    }
+    if ph.solver_iterations == 0 || ph.solver_iterations > 64 {
+        return Err(("physics.solver_iterations".into(), "must be 1…64".into()));
+    }
+    non_negative("physics.gravity_m_per_s2", ph.gravity_m_per_s2)?;
+    positive("physics.length_unit_m", ph.length_unit_m)?;
+    positive("physics.settle_max_s", ph.settle_max_s)?;
+    if cam.frame_rate_hz * ph.time_step_s > 1.0 {
+        return Err((
+            "camera.frame_rate_hz".into(),
+            "faster than the physics step".into(),
+        ));
+    }
+    Ok(())
+}
+
+fn check_arrangement(c: &CellConfig, placements: &[Placement]) -> Result<(), String> {
+    let objects: BTreeSet<&str> = c.objects.iter().map(|o| o.id.as_str()).collect();
+    let spots: BTreeSet<&str> = c.spots.iter().map(|s| s.id.as_str()).collect();
+    let mut placed = BTreeSet::new();
+    let mut supports = BTreeSet::new();
+    for p in placements {
+        if !objects.contains(p.object.as_str()) {
+            return Err(format!("unknown object {:?}", p.object));
+        }
+        if !placed.insert(p.object.as_str()) {
+            return Err(format!("{} is placed twice", p.object));
+        }
+        if !objects.contains(p.on.as_str()) && !spots.contains(p.on.as_str()) {
+            return Err(format!(
+                "{} is on {:?}, which is neither a spot nor an object",
+                p.object, p.on
+            ));
+        }
+        if p.on == p.object {
+            return Err(format!("{} is on itself", p.object));
+        }
+        if !supports.insert(p.on.as_str()) {
+            return Err(format!("two objects rest directly on {}", p.on));
+        }
+    }
+    for o in &objects {
+        if !placed.contains(o) {
+            return Err(format!("{o} is not placed"));
+        }
+    }
+    // Every chain must end on a spot (no cycles).
+    for p in placements {
+        let mut on = p.on.as_str();
+        let mut hops = 0;
+        while !spots.contains(on) {
+            hops += 1;
+            if hops > placements.len() {
+                return Err(format!(
+                    "{} is in a cycle of objects resting on each other",
+                    p.object
+                ));
+            }
+            on = placements
+                .iter()
+                .find(|q| q.object == on)
+                .map(|q| q.on.as_str())
+                .ok_or_else(|| format!("{on} is not placed"))?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_cell_parses_and_has_three_cubes_on_three_spots() {
+        let cell = Cell::paper().expect("embedded cell");
+        assert_eq!(cell.object_ids(), ["cube_yellow", "cube_red", "cube_green"]);
+        assert_eq!(cell.spot_ids(), ["spot_a", "spot_b", "spot_c"]);
+        let header = cell.header();
+        assert_eq!(header.gripper_id, "gripper");
+        assert_eq!(header.spots.len(), 3);
+        assert_eq!(header.classes["cube"].size_m, [0.05, 0.05, 0.05]);
+        assert_eq!(header.robot.as_deref(), Some("doosan-m0609"));
+        // The same layout as the synthetic scenes of `sensing`.
+        assert_eq!(header, sensing::synth::paper_cell_header());
+        assert_eq!(cell.config().camera.noise(), CameraNoise::default());
+    }
+
+    #[test]
+    fn unknown_field_is_refused() {
+        let text = PAPER_CELL_TOML.replace("reach_m = 0.9", "reach_m = 0.9\nreach_mm = 900");
+        let err = Cell::from_toml_str(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("reach_mm"), "{err}");
+    }
+
+    #[test]
+    fn undeclared_class_and_bad_quaternion_are_refused() {
+        let text = PAPER_CELL_TOML.replacen("class = \"cube\"", "class = \"ball\"", 1);
+        let err = Cell::from_toml_str(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("objects[0].class"), "{err}");
+        let text = PAPER_CELL_TOML.replacen(
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.5, 1.0]",
+            1,
+        );
+        let err = Cell::from_toml_str(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("spots[1].pose.q"), "{err}");
+    }
+
+    #[test]
+    fn arrangement_checks() {
+        let cell = Cell::paper().expect("cell");
+        let tower =
+            Arrangement::from_stacks(&[("spot_b", &["cube_green", "cube_red", "cube_yellow"])]);
+        cell.check_arrangement(&tower).expect("tower is valid");
+        assert_eq!(
+            tower.stack_on("spot_b"),
+            ["cube_green", "cube_red", "cube_yellow"]
+        );
+        let poses = cell.arrangement_poses(&tower).expect("poses");
+        let top = poses
+            .iter()
+            .find(|(id, _)| id == "cube_yellow")
+            .expect("yellow");
+        assert!((top.1.translation.z - 0.125).abs() < 1e-12);
+
+        let missing = Arrangement::from_stacks(&[("spot_a", &["cube_red"])]);
+        assert!(cell.check_arrangement(&missing).is_err());
+        let two_on_one = Arrangement::new(vec![
+            Placement {
+                object: "cube_red".into(),
+                on: "spot_a".into(),
+            },
+            Placement {
+                object: "cube_green".into(),
+                on: "spot_a".into(),
+            },
+            Placement {
+                object: "cube_yellow".into(),
+                on: "spot_b".into(),
+            },
+        ]);
+        assert!(cell.check_arrangement(&two_on_one).is_err());
+        let cycle = Arrangement::new(vec![
+            Placement {
+                object: "cube_red".into(),
+                on: "cube_green".into(),
+            },
+            Placement {
+                object: "cube_green".into(),
+                on: "cube_red".into(),
+            },
+            Placement {
+                object: "cube_yellow".into(),
+                on: "spot_b".into(),
+            },
+        ]);
+        assert!(cell.check_arrangement(&cycle).is_err());
+    }
+}
