@@ -6,9 +6,35 @@
 //! place where it appears.
 
 use std::collections::{HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::ast::*;
 use crate::error::Error;
+
+/// FNV-1a: names are short, and SipHash's flood resistance buys nothing for a parser's
+/// symbol tables.
+#[derive(Default)]
+struct Fnv(u64);
+
+impl Hasher for Fnv {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut h = if self.0 == 0 {
+            0xcbf2_9ce4_8422_2325
+        } else {
+            self.0
+        };
+        for &b in bytes {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+        self.0 = h;
+    }
+}
+
+type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<Fnv>>;
+type FastSet<K> = HashSet<K, BuildHasherDefault<Fnv>>;
 
 /// Deeper nesting than this is refused rather than risking the stack on hostile input.
 const MAX_DEPTH: usize = 256;
@@ -120,11 +146,11 @@ struct Parser<'a> {
     peeked: Option<Token<'a>>,
     depth: usize,
     /// Known type names (with `object`); `None` when types cannot be checked.
-    types: Option<HashSet<String>>,
+    types: Option<FastSet<String>>,
     /// Declared predicates with their arity; `None` when they cannot be checked.
-    predicates: Option<HashMap<String, usize>>,
+    predicates: Option<FastMap<String, usize>>,
     /// Names that atoms may mention (constants, plus objects in a problem); `None` = unchecked.
-    names: Option<HashSet<String>>,
+    names: Option<FastSet<String>>,
     /// Parameters of the action being read.
     params: Vec<String>,
     /// What the action being read is called, for messages.
@@ -456,7 +482,7 @@ impl<'a> Parser<'a> {
         } else {
             self.name_from(pred_word, pred_at, "a predicate")?
         };
-        let mut args = Vec::new();
+        let mut args = Vec::with_capacity(4);
         loop {
             let t = self.next();
             match t.tok {
@@ -667,11 +693,11 @@ impl<'a> Parser<'a> {
             predicates: Vec::new(),
             actions: Vec::new(),
         };
-        let mut types: HashSet<String> = HashSet::new();
+        let mut types: FastSet<String> = FastSet::default();
         types.insert("object".to_string());
         self.types = Some(types);
-        self.predicates = Some(HashMap::new());
-        self.names = Some(HashSet::new());
+        self.predicates = Some(FastMap::default());
+        self.names = Some(FastSet::default());
         let mut last_rank = 0;
         loop {
             let t = self.next();
@@ -734,7 +760,7 @@ impl<'a> Parser<'a> {
         // Parents may be declared later in the same list, so check them afterwards.
         let saved = self.types.take();
         let items = self.typed_list(false)?;
-        let mut known: HashSet<String> = saved.unwrap_or_default();
+        let mut known: FastSet<String> = saved.unwrap_or_default();
         let mut out: Vec<Typed> = Vec::new();
         for (item, at) in &items {
             if item.name == "object" {
@@ -767,7 +793,7 @@ impl<'a> Parser<'a> {
                 }
             }
         }
-        let parents: HashMap<&str, &str> = out
+        let parents: FastMap<&str, &str> = out
             .iter()
             .filter_map(|t| match &t.ty {
                 Type::Name(p) => Some((t.name.as_str(), p.as_str())),
@@ -796,7 +822,7 @@ impl<'a> Parser<'a> {
         let items = self.typed_list(false)?;
         let mut out = Vec::with_capacity(items.len());
         for (item, at) in items {
-            let names = self.names.get_or_insert_with(HashSet::new);
+            let names = self.names.get_or_insert_with(FastSet::default);
             if !names.insert(item.name.clone()) {
                 return Err(self.error(at, format!("constant `{}` declared twice", item.name)));
             }
@@ -813,7 +839,7 @@ impl<'a> Parser<'a> {
             // Repeated parameter names are harmless in a declaration (logistics has one).
             let params: Vec<Typed> = self.typed_list(true)?.into_iter().map(|(t, _)| t).collect();
             self.close("`)` closing the predicate declaration")?;
-            let preds = self.predicates.get_or_insert_with(HashMap::new);
+            let preds = self.predicates.get_or_insert_with(FastMap::default);
             if preds.insert(name.clone(), params.len()).is_some() {
                 return Err(self.error(at, format!("predicate `{name}` declared twice")));
             }
@@ -915,7 +941,7 @@ impl<'a> Parser<'a> {
             goal: Vec::new(),
         };
         if let Some(d) = domain {
-            let mut types: HashSet<String> = d.types.iter().map(|t| t.name.clone()).collect();
+            let mut types: FastSet<String> = d.types.iter().map(|t| t.name.clone()).collect();
             types.insert("object".to_string());
             self.types = Some(types);
             self.predicates = Some(
@@ -926,7 +952,7 @@ impl<'a> Parser<'a> {
             );
             self.names = Some(d.constants.iter().map(|c| c.name.clone()).collect());
         }
-        let mut objects_seen: HashSet<String> = HashSet::new();
+        let mut objects_seen: FastSet<String> = FastSet::default();
         let mut last_rank = 0;
         let mut seen_init = false;
         let mut seen_goal = false;
