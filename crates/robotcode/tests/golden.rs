@@ -8,6 +8,7 @@ use std::path::PathBuf;
 
 use geom::{pose_from_posx, Pose};
 use robotcode::drl::{emit_module, emit_task_program, interp, DrlConfig, Valve};
+use robotcode::urscript::{self, UrConfig};
 use robotcode::{ProgramFrame, ProgramWaypoint, RecordingController, SkillProgram, TaskCall};
 
 fn golden_path(name: &str) -> PathBuf {
@@ -168,4 +169,28 @@ fn golden_task_program_bistable_box_outputs() {
     check_golden("task_program.drl", &program);
     let recorder = run_through_interpreter(&program);
     assert_eq!(recorder.move_targets().len(), 7);
+}
+
+#[test]
+fn golden_urscript_task_program() {
+    let mut place = place_world_skill();
+    place.params[2] = "target".into();
+    let skills = [pick_skill(), stack_skill(), place];
+    let gripper = posx([400.0, 0.0, 400.0, 0.0, 180.0, 0.0]);
+    let cube = posx([500.0, 150.0, 25.0, 37.0, 0.0, 0.0]);
+    let other = posx([350.0, -200.0, 25.0, -15.0, 0.0, 0.0]);
+    let calls = [
+        TaskCall {
+            skill: "pick".into(),
+            args: vec![gripper, cube, other],
+        },
+        TaskCall {
+            skill: "stack".into(),
+            args: vec![gripper, cube, other],
+        },
+    ];
+    let program = urscript::emit_task_program(&skills, &calls, &UrConfig::default()).expect("emit");
+    check_golden("task_program.script", &program);
+    let module = urscript::emit_module(&skills, &UrConfig::default()).expect("emit");
+    check_golden("skills.script", &module);
 }

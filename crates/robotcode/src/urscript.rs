@@ -1,0 +1,448 @@
+//! The URScript backend (Universal Robots): the same IR as DRL, in metres and rotation vectors.
+//!
+//! A frame-relative waypoint becomes `movel(pose_trans(frame, p[...]), a=…, v=…)` (URScript has
+//! no user-coordinate call: the frame is just the parameter's pose variable); world waypoints
+//! are base poses (the cell's base is the world). The gripper is one digital output: a tool
+//! output (`set_tool_digital_out`, 0-based: 0 or 1) or a cabinet output
+//! (`set_standard_digital_out`, 0…7). URScript blocks end with `end`; indentation is cosmetic
+//! but emitted consistently (2 spaces, as PolyScope does).
+
+use std::collections::BTreeSet;
+use std::fmt::Write as _;
+
+use geom::{ur_from_pose, Pose};
+use serde::{Deserialize, Serialize};
+
+use crate::ident::check_identifier;
+use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
+use crate::Error;
+
+/// Names that are fine in DRL but not in URScript (`p` would read as a pose literal prefix).
+pub const URSCRIPT_RESERVED: &[&str] =
+    &["halt", "kill", "local", "p", "run", "sync", "thread", "xor"];
+
+/// Decimals of emitted numbers: 1e-6 m and 1e-6 rad (≈ 6e-5°).
+pub const DECIMALS: usize = 6;
+
+/// Site configuration of the URScript backend.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct UrConfig {
+    /// Tool speed of `movel`, m/s (> 0). Default 0.1.
+    pub speed_m_s: f64,
+    /// Tool acceleration of `movel`, m/s² (> 0). Default 0.2.
+    pub accel_m_s2: f64,
+    /// True: tool output (`set_tool_digital_out`, 0…1); false: cabinet output
+    /// (`set_standard_digital_out`, 0…7). Default true.
+    pub tool_output: bool,
+    /// 0-based output index. Default 0.
+    pub output: u8,
+    /// True when True (on) closes the gripper. Default true.
+    pub close_when_on: bool,
+    /// Time for the jaws to move after switching, s (≥ 0). Default 0.5.
+    pub settle_s: f64,
+}
+
+impl Default for UrConfig {
+    fn default() -> Self {
+        UrConfig {
+            speed_m_s: 0.1,
+            accel_m_s2: 0.2,
+            tool_output: true,
+            output: 0,
+            close_when_on: true,
+            settle_s: 0.5,
+        }
+    }
+}
+
+fn config_error(field: &str, message: String) -> Error {
+    Error::Config {
+        field: field.to_string(),
+        message,
+    }
+}
+
+impl UrConfig {
+    /// Checks speeds, the output index and the settle time, naming the field on error.
+    pub fn validate(&self) -> Result<(), Error> {
+        for (field, value) in [
+            ("speed_m_s", self.speed_m_s),
+            ("accel_m_s2", self.accel_m_s2),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(config_error(
+                    field,
+                    format!("must be a finite number > 0, got {value}"),
+                ));
+            }
+        }
+        let max = if self.tool_output { 1 } else { 7 };
+        if self.output > max {
+            return Err(config_error(
+                "output",
+                format!(
+                    "{} outputs are numbered 0..={max} (0-based), got {}",
+                    if self.tool_output { "tool" } else { "standard" },
+                    self.output
+                ),
+            ));
+        }
+        if !(self.settle_s.is_finite() && self.settle_s >= 0.0) {
+            return Err(config_error(
+                "settle_s",
+                format!("must be a finite number >= 0, got {}", self.settle_s),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A number with [`DECIMALS`] fixed decimals, never `-0.000000`.
+fn format_number(value: f64) -> Option<String> {
+    if !value.is_finite() {
+        return None;
+    }
+    let text = format!("{value:.DECIMALS$}");
+    if text.starts_with('-') && text[1..].bytes().all(|b| b == b'0' || b == b'.') {
+        Some(text[1..].to_string())
+    } else {
+        Some(text)
+    }
+}
+
+/// `p[x, y, z, rx, ry, rz]` of a pose (metres, rotation vector in radians).
+pub fn pose_literal(pose: &Pose) -> Option<String> {
+    let mut parts = Vec::with_capacity(6);
+    for value in ur_from_pose(pose) {
+        parts.push(format_number(value)?);
+    }
+    Some(format!("p[{}]", parts.join(", ")))
+}
+
+fn check_name(name: &str, context: &str) -> Result<(), Error> {
+    check_identifier(name, context)?;
+    if URSCRIPT_RESERVED.contains(&name) {
+        return Err(Error::Identifier {
+            context: context.to_string(),
+            name: name.to_string(),
+            reason: "it is a URScript keyword or would read as a pose literal".to_string(),
+        });
+    }
+    Ok(())
+}
+
+fn validate_skills(skills: &[SkillProgram]) -> Result<(), Error> {
+    let mut names = BTreeSet::new();
+    for skill in skills {
+        check_name(&skill.name, "skill name")?;
+        if !names.insert(skill.name.as_str()) {
+            return Err(Error::Skill {
+                skill: skill.name.clone(),
+                message: "defined twice".to_string(),
+            });
+        }
+        let mut params = BTreeSet::new();
+        for (index, param) in skill.params.iter().enumerate() {
+            check_name(
+                param,
+                &format!("parameter {index} of skill `{}`", skill.name),
+            )?;
+            if !params.insert(param.as_str()) {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!("parameter `{param}` appears twice"),
+                });
+            }
+        }
+        if let ProgramFrame::Param(index) = skill.frame {
+            if index >= skill.params.len() {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!(
+                        "frame is parameter {index}, but the skill has {} parameter(s)",
+                        skill.params.len()
+                    ),
+                });
+            }
+        }
+        for (index, waypoint) in skill.waypoints.iter().enumerate() {
+            if pose_literal(&waypoint.frame_from_tcp).is_none() {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!("waypoint {index} is not a finite pose"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The definitions of the gripper helpers and every skill, indented by `indent`.
+fn write_definitions(
+    out: &mut String,
+    skills: &[SkillProgram],
+    config: &UrConfig,
+    indent: &str,
+) -> Result<(), Error> {
+    let set = if config.tool_output {
+        "set_tool_digital_out"
+    } else {
+        "set_standard_digital_out"
+    };
+    let settle = format_number(config.settle_s).unwrap_or_default();
+    let speed = format_number(config.speed_m_s).unwrap_or_default();
+    let accel = format_number(config.accel_m_s2).unwrap_or_default();
+    for (name, closes) in [("gripper_open", false), ("gripper_close", true)] {
+        let level = if closes == config.close_when_on {
+            "True"
+        } else {
+            "False"
+        };
+        let _ = writeln!(out, "{indent}def {name}():");
+        let _ = writeln!(out, "{indent}  {set}({}, {level})", config.output);
+        let _ = writeln!(out, "{indent}  sleep({settle})");
+        let _ = writeln!(out, "{indent}end");
+        out.push('\n');
+    }
+    for skill in skills {
+        let frame_text = match skill.frame {
+            ProgramFrame::World => "the world (base) frame".to_string(),
+            ProgramFrame::Param(index) => {
+                format!("the frame of parameter `{}`", skill.params[index])
+            }
+        };
+        let _ = writeln!(
+            out,
+            "{indent}# skill {}: {} waypoint(s) in {frame_text}",
+            skill.name,
+            skill.waypoints.len()
+        );
+        let _ = writeln!(
+            out,
+            "{indent}def {}({}):",
+            skill.name,
+            skill.params.join(", ")
+        );
+        let steps = skill.steps();
+        if steps.is_empty() {
+            let _ = writeln!(out, "{indent}  sync()");
+        }
+        for step in steps {
+            match step {
+                Step::Move(pose) => {
+                    let literal = pose_literal(pose).ok_or_else(|| Error::Skill {
+                        skill: skill.name.clone(),
+                        message: "a waypoint is not a finite pose".to_string(),
+                    })?;
+                    let target = match skill.frame {
+                        ProgramFrame::World => literal,
+                        ProgramFrame::Param(index) => {
+                            format!("pose_trans({}, {literal})", skill.params[index])
+                        }
+                    };
+                    let _ = writeln!(out, "{indent}  movel({target}, a={accel}, v={speed})");
+                }
+                Step::Gripper(GripperCommand::Open) => {
+                    let _ = writeln!(out, "{indent}  gripper_open()");
+                }
+                Step::Gripper(GripperCommand::Close) => {
+                    let _ = writeln!(out, "{indent}  gripper_close()");
+                }
+            }
+        }
+        let _ = writeln!(out, "{indent}end");
+        out.push('\n');
+    }
+    Ok(())
+}
+
+fn header(out: &mut String, config: &UrConfig) {
+    out.push_str("# URScript generated by semskill from kinaesthetic demonstrations.\n");
+    out.push_str(
+        "# Units: poses p[x, y, z, rx, ry, rz] in m and a rotation vector in rad (base = world);\n\
+         #   speeds m/s, accelerations m/s^2, times s.\n",
+    );
+    out.push_str(
+        "# Each skill takes, in parameter order, the pose of the node bound to each parameter.\n",
+    );
+    let _ = writeln!(
+        out,
+        "# Gripper: {} digital output {} (0-based), {} closes; settle {} s.",
+        if config.tool_output {
+            "tool"
+        } else {
+            "standard"
+        },
+        config.output,
+        if config.close_when_on {
+            "True"
+        } else {
+            "False"
+        },
+        format_number(config.settle_s).unwrap_or_default()
+    );
+    out.push('\n');
+}
+
+/// The gripper helpers and one `def … end` per skill, for inclusion in a URScript program.
+pub fn emit_module(skills: &[SkillProgram], config: &UrConfig) -> Result<String, Error> {
+    config.validate()?;
+    validate_skills(skills)?;
+    let mut out = String::new();
+    header(&mut out, config);
+    write_definitions(&mut out, skills, config, "")?;
+    while out.ends_with("\n\n") {
+        out.pop();
+    }
+    Ok(out)
+}
+
+/// A complete program to send to the controller: one `def semskill_task(): … end` holding the
+/// helpers, the skills and the plan's calls, then the call that runs it.
+pub fn emit_task_program(
+    skills: &[SkillProgram],
+    calls: &[TaskCall],
+    config: &UrConfig,
+) -> Result<String, Error> {
+    config.validate()?;
+    validate_skills(skills)?;
+    let mut out = String::new();
+    header(&mut out, config);
+    out.push_str("def semskill_task():\n");
+    write_definitions(&mut out, skills, config, "  ")?;
+    let _ = writeln!(out, "  # Task program: {} call(s).", calls.len());
+    for (index, call) in calls.iter().enumerate() {
+        let call_error = |message: String| Error::Call {
+            index,
+            skill: call.skill.clone(),
+            message,
+        };
+        let skill = skills
+            .iter()
+            .find(|s| s.name == call.skill)
+            .ok_or_else(|| call_error("no skill of that name in the program".to_string()))?;
+        if call.args.len() != skill.params.len() {
+            return Err(call_error(format!(
+                "{} argument(s) given, the skill takes {}",
+                call.args.len(),
+                skill.params.len()
+            )));
+        }
+        let mut args = Vec::with_capacity(call.args.len());
+        for (arg_index, pose) in call.args.iter().enumerate() {
+            args.push(
+                pose_literal(pose).ok_or_else(|| {
+                    call_error(format!("argument {arg_index} is not a finite pose"))
+                })?,
+            );
+        }
+        let _ = writeln!(out, "  {}({})", skill.name, args.join(", "));
+    }
+    out.push_str("end\n\nsemskill_task()\n");
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::ProgramWaypoint;
+    use geom::{pose_from_posx, pose_from_ur, rotation_angle_between, translation_distance};
+
+    fn skill(frame: ProgramFrame, waypoints: Vec<ProgramWaypoint>) -> SkillProgram {
+        SkillProgram {
+            name: "stack".into(),
+            params: vec!["g".into(), "c".into(), "s".into()],
+            frame,
+            gripper_closed_at_start: true,
+            waypoints,
+        }
+    }
+
+    /// The six numbers of every `p[...]` in `text`, in order.
+    fn pose_literals(text: &str) -> Vec<[f64; 6]> {
+        let mut out = Vec::new();
+        let code: String = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n");
+        for piece in code.split("p[").skip(1) {
+            let Some(end) = piece.find(']') else { continue };
+            let numbers: Vec<f64> = piece[..end]
+                .split(',')
+                .map(|n| n.trim().parse().expect("number"))
+                .collect();
+            out.push(numbers.try_into().expect("six numbers"));
+        }
+        out
+    }
+
+    #[test]
+    fn config_is_validated() {
+        UrConfig::default().validate().unwrap();
+        let bad = UrConfig {
+            output: 2,
+            ..UrConfig::default()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("0..=1"));
+        let box_output = UrConfig {
+            output: 7,
+            tool_output: false,
+            ..UrConfig::default()
+        };
+        box_output.validate().unwrap();
+        let slow = UrConfig {
+            speed_m_s: 0.0,
+            ..UrConfig::default()
+        };
+        assert!(slow.validate().is_err());
+    }
+
+    #[test]
+    fn refuses_urscript_keywords() {
+        let mut bad = skill(ProgramFrame::World, vec![]);
+        bad.params[1] = "p".into();
+        assert!(emit_module(&[bad], &UrConfig::default()).is_err());
+    }
+
+    #[test]
+    fn replay_through_pose_trans_reproduces_the_demonstration() {
+        let world_from_frame = pose_from_posx([500.0, 150.0, 25.0, 37.0, 0.0, 0.0]);
+        let demonstrated = [
+            pose_from_posx([500.0, 150.0, 225.0, 0.0, 180.0, 12.0]),
+            pose_from_posx([501.0, 149.0, 100.0, 0.0, 180.0, -170.0]),
+            pose_from_posx([420.0, 100.0, 300.0, 10.0, 135.0, 20.0]),
+        ];
+        let waypoints = demonstrated
+            .iter()
+            .enumerate()
+            .map(|(i, w)| ProgramWaypoint {
+                frame_from_tcp: world_from_frame.inverse() * w,
+                closed: i == 0,
+            })
+            .collect();
+        let program = emit_task_program(
+            &[skill(ProgramFrame::Param(2), waypoints)],
+            &[TaskCall {
+                skill: "stack".into(),
+                args: vec![Pose::identity(), Pose::identity(), world_from_frame],
+            }],
+            &UrConfig::default(),
+        )
+        .unwrap();
+        let literals = pose_literals(&program);
+        // Three relative waypoints in the def, then the three call arguments.
+        assert_eq!(literals.len(), 6);
+        let frame = pose_from_ur(literals[5]);
+        for (literal, expected) in literals[..3].iter().zip(&demonstrated) {
+            let target = frame * pose_from_ur(*literal);
+            assert!(translation_distance(&target, expected) < 0.01e-3);
+            assert!(rotation_angle_between(&target, expected) < 0.01f64.to_radians());
+        }
+        assert!(program.contains("movel(pose_trans(s, p["));
+        assert!(program.contains("set_tool_digital_out(0, False)"));
+        assert!(program.ends_with("end\n\nsemskill_task()\n"));
+        assert!(program.is_ascii());
+    }
+}
