@@ -686,7 +686,8 @@ impl<'a> Ctx<'a> {
         } else {
             0.0
         };
-        if !((norm - 1.0).abs() <= QUATERNION_NORM_TOLERANCE) {
+        // Never NaN: the components are finite and scaled.
+        if (norm - 1.0).abs() > QUATERNION_NORM_TOLERANCE {
             return Err(self.err(
                 &q_field,
                 ErrorKind::QuaternionNorm,
@@ -744,9 +745,14 @@ fn truncate(s: String) -> String {
     cut
 }
 
-/// Shortest round-trip form of a number, as it would be written in the file.
+/// Shortest round-trip form of a number (`0`, `0.05`, `1e300`) for messages.
 fn num(x: f64) -> String {
-    Value::from(x).to_string()
+    if x == 0.0 || (1e-6..1e15).contains(&x.abs()) {
+        // Rust's Display is shortest round-trip too, without a trailing ".0".
+        format!("{x}")
+    } else {
+        Value::from(x).to_string()
+    }
 }
 
 /// A float with at most 6 decimals, for derived values like a norm (1.2, not 1.2000000000000002).
@@ -768,6 +774,15 @@ mod tests {
         assert_eq!(short_float(1.2000000000000002), "1.2");
         assert_eq!(short_float(0.0), "0");
         assert_eq!(short_float(1e300), "1e300");
+    }
+
+    #[test]
+    fn numbers_in_messages_are_short() {
+        assert_eq!(num(0.0), "0");
+        assert_eq!(num(0.05), "0.05");
+        assert_eq!(num(-2.0), "-2");
+        assert_eq!(num(1e300), "1e+300");
+        assert_eq!(num(1e-20), "1e-20");
     }
 
     #[test]
