@@ -11,12 +11,13 @@
 //! camera, for a teacher planning its own hand motion, and for test assertions.
 
 pub mod cell;
+mod perception;
 pub mod robot;
 pub mod teacher;
 pub mod world;
 
 pub use cell::{Arrangement, Cell, Placement};
-// pub use robot::SimRobot;
+pub use robot::SimRobot;
 // pub use teacher::{paper_teachers, record_teacher, Recording, TeacherProfile};
 pub use world::World;
 

@@ -475,19 +475,29 @@ impl World {
     pub fn finger_contacts(&self) -> Vec<String> {
         let mut hits = Vec::new();
         let held = self.held.as_ref().map(|h| h.index);
+        let surface_z = self.cell.config().table.surface_z_m;
         for (pad_pose, half) in self.finger_pads() {
+            // Cheap bounding-box tests first: this runs at every step of every move.
+            let centre = pad_pose.translation.vector;
+            let ext = extent_along(&pad_pose.rotation, &half);
             let pad = Cuboid::new(DVec3::new(half[0], half[1], half[2]));
             let pad_pose = to_rapier(&pad_pose);
-            let table = &self.physics.colliders[self.table_collider];
-            if intersects(&pad_pose, &pad, table.position(), table.shape()) {
-                hits.push("table".to_string());
+            if centre.z - ext.z < surface_z {
+                let table = &self.physics.colliders[self.table_collider];
+                if intersects(&pad_pose, &pad, table.position(), table.shape()) {
+                    hits.push("table".to_string());
+                }
             }
             for (i, o) in self.objects.iter().enumerate() {
                 if Some(i) == held {
                     continue;
                 }
                 let co = &self.physics.colliders[o.collider];
-                if intersects(&pad_pose, &pad, co.position(), co.shape()) {
+                let other = from_rapier(co.position());
+                let oc = other.translation.vector;
+                let oe = extent_along(&other.rotation, &o.half);
+                let near = (0..3).all(|k| (centre[k] - oc[k]).abs() <= ext[k] + oe[k]);
+                if near && intersects(&pad_pose, &pad, co.position(), co.shape()) {
                     hits.push(o.id.clone());
                 }
             }
