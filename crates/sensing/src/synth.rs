@@ -1,8 +1,22 @@
 //! Kinematic scripted scenes: noisy demonstrations for tests and examples.
+//!
+//! A [`Script`] keeps a true world state (objects, gripper pose and state, time) and records one
+//! [`Frame`] per sample while the teacher's hand ([`motion::HumanMotion`]) moves the gripper.
+//! No physics: a closed gripper carries the object between its fingers rigidly, a released
+//! object drops straight onto whatever is below its centre (table or object top) and lies flat.
+//! [`Script::true_frames`] is the ground truth; [`Script::frames`] is what the paper's overhead
+//! camera ([`crate::noise::Camera::overhead`]) perceives of it: noise, flips, dropouts, and the
+//! held object occluded. The gripper pose comes from the robot's joints and is exact in both.
 
-use crate::{ClassDecl, Header, SpotDecl};
+pub mod motion;
+
+use crate::noise::{Camera, CameraNoise};
+use crate::{ClassDecl, Event, Frame, Header, ObjectObs, SpotDecl};
+use geom::nalgebra::{Translation3, UnitQuaternion, Vector3};
 use geom::Pose;
+use motion::{HumanMotion, HumanStyle};
 use std::collections::BTreeMap;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Centre of the table of the paper's cell (world = robot base, z up), on the table surface.
 pub const PAPER_TABLE_CENTRE_M: [f64; 3] = [0.45, 0.0, 0.0];
@@ -38,5 +52,1213 @@ pub fn paper_cell_header() -> Header {
         spots,
         classes,
         robot: Some("doosan-m0609".to_string()),
+    }
+}
+
+/// Where the gripper waits when a script begins: above the table, tool pointing down.
+pub const HOME_POSITION_M: [f64; 3] = [0.30, 0.0, 0.30];
+/// Default frame rate of a script, hertz.
+pub const DEFAULT_RATE_HZ: f64 = 30.0;
+/// Approach and retreat poses are this far above the grasp or release pose, metres.
+pub const APPROACH_HEIGHT_M: f64 = 0.10;
+/// Closing attaches an object whose centre lies within this distance of the TCP, metres.
+pub const GRASP_TOLERANCE_M: f64 = 0.015;
+/// A placed object is released this far above its support, then drops onto it, metres.
+pub const RELEASE_CLEARANCE_M: f64 = 0.003;
+/// A released object lands on a support whose top is at most this far above its bottom, metres.
+pub const SUPPORT_TOLERANCE_M: f64 = 0.01;
+/// Still time before each demonstration's start and at the first frames, seconds, so that
+/// predicates with dwell times settle before G_k is taken.
+pub const SETTLE_S: f64 = 1.0;
+/// Still time before each demonstration's stop (≥ 1 s, for G_{k+λ}), seconds.
+pub const DWELL_BEFORE_STOP_S: f64 = 1.2;
+
+/// Seed offset of the camera, so that it does not share a stream with the teacher's hand.
+const CAMERA_SEED_SALT: u64 = 0x5eed_ca3e_7a11_0001;
+/// Seed offset of the teacher's hand.
+const HAND_SEED_SALT: u64 = 0x5eed_4a2d_0000_0002;
+
+/// A script cannot do what it was asked.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SynthError {
+    #[error("object {id}: class {class:?} is not declared in the header")]
+    UndeclaredClass { id: String, class: String },
+    #[error("object {id} is given twice")]
+    DuplicateObject { id: String },
+    #[error("object {id}: pose is not finite")]
+    NonFinitePose { id: String },
+    #[error("unknown object {id}")]
+    UnknownObject { id: String },
+    #[error("unknown spot {id}")]
+    UnknownSpot { id: String },
+    #[error("frame rate {rate_hz} Hz: must be finite and positive")]
+    InvalidRate { rate_hz: f64 },
+    #[error("{step} at t = {t_s:.3} s: {message}")]
+    InvalidStep {
+        step: &'static str,
+        t_s: f64,
+        message: String,
+    },
+}
+
+/// An object of the true world.
+#[derive(Debug, Clone)]
+struct Body {
+    id: String,
+    class: String,
+    size_m: [f64; 3],
+    world_from_object: Pose,
+}
+
+/// A recorded true frame and which body (if any) the gripper held in it.
+#[derive(Debug, Clone)]
+struct Recorded {
+    frame: Frame,
+    held: Option<usize>,
+}
+
+/// A scripted, kinematic demonstration session over a true world state. Steps return
+/// `Result<&mut Self, _>` so they chain with `?`; after an error the script stays where it
+/// failed.
+#[derive(Debug, Clone)]
+pub struct Script {
+    header: Header,
+    bodies: Vec<Body>,
+    seed: u64,
+    noise: CameraNoise,
+    rate_hz: f64,
+    arm_occlusion: bool,
+    hand: HumanMotion,
+    /// The pose the teacher is aiming at (no tremor).
+    nominal_gripper: Pose,
+    /// The pose actually reached in the last frame (with tremor).
+    world_from_gripper: Pose,
+    closed: bool,
+    /// The held body and its pose in the gripper frame.
+    held: Option<(usize, Pose)>,
+    in_skill: bool,
+    recorded: Vec<Recorded>,
+    /// A construction error, returned by every step.
+    invalid: Option<SynthError>,
+}
+
+/// Tool z pointing down (Doosan b = 180°), tool x along `yaw` in the table plane.
+pub fn tool_down(yaw_rad: f64) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad)
+        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI)
+}
+
+/// The gripper's home pose: [`HOME_POSITION_M`], tool down, yaw 0.
+pub fn home_pose() -> Pose {
+    let [x, y, z] = HOME_POSITION_M;
+    Pose::from_parts(Translation3::new(x, y, z), tool_down(0.0))
+}
+
+impl Script {
+    /// A script over `objects` (id, class, true pose) in the cell of `header`, deterministic for
+    /// `seed`. The gripper starts open at [`home_pose`]; the camera is the paper's overhead one
+    /// with [`CameraNoise::default`]. Undeclared classes, duplicate ids or non-finite poses make
+    /// every later step fail with that error.
+    pub fn new(header: Header, objects: Vec<(String, String, Pose)>, seed: u64) -> Script {
+        let mut invalid = None;
+        let mut bodies: Vec<Body> = Vec::with_capacity(objects.len());
+        for (id, class, world_from_object) in objects {
+            let size_m = match header.classes.get(&class) {
+                Some(ClassDecl { size_m }) => *size_m,
+                None => {
+                    invalid.get_or_insert(SynthError::UndeclaredClass {
+                        id: id.clone(),
+                        class: class.clone(),
+                    });
+                    [0.0; 3]
+                }
+            };
+            if bodies.iter().any(|b| b.id == id) {
+                invalid.get_or_insert(SynthError::DuplicateObject { id: id.clone() });
+            }
+            if !pose_is_finite(&world_from_object) {
+                invalid.get_or_insert(SynthError::NonFinitePose { id: id.clone() });
+            }
+            bodies.push(Body {
+                id,
+                class,
+                size_m,
+                world_from_object,
+            });
+        }
+        let home = home_pose();
+        Script {
+            header,
+            bodies,
+            seed,
+            noise: CameraNoise::default(),
+            rate_hz: DEFAULT_RATE_HZ,
+            arm_occlusion: false,
+            hand: HumanMotion::new(seed ^ HAND_SEED_SALT),
+            nominal_gripper: home,
+            world_from_gripper: home,
+            closed: false,
+            held: None,
+            in_skill: false,
+            recorded: Vec::new(),
+            invalid,
+        }
+    }
+
+    /// The camera's noise model for [`Script::frames`].
+    pub fn with_noise(mut self, noise: CameraNoise) -> Self {
+        self.noise = noise;
+        self
+    }
+
+    /// Frames per second (default [`DEFAULT_RATE_HZ`]). Set it before the first step.
+    pub fn with_rate(mut self, rate_hz: f64) -> Self {
+        if rate_hz.is_finite() && rate_hz > 0.0 {
+            self.rate_hz = rate_hz;
+        } else {
+            self.invalid
+                .get_or_insert(SynthError::InvalidRate { rate_hz });
+        }
+        self
+    }
+
+    /// The teacher's motion style (default [`HumanStyle::default`]; [`HumanStyle::machine`]
+    /// for exact, tremor-free motion).
+    pub fn with_style(mut self, style: HumanStyle) -> Self {
+        self.hand = HumanMotion::with_style(self.seed ^ HAND_SEED_SALT, style);
+        self
+    }
+
+    /// Where the gripper starts (default [`home_pose`]). Set it before the first step.
+    pub fn with_gripper_pose(mut self, world_from_gripper: Pose) -> Self {
+        if pose_is_finite(&world_from_gripper) {
+            self.nominal_gripper = world_from_gripper;
+            self.world_from_gripper = world_from_gripper;
+        } else {
+            self.invalid.get_or_insert(SynthError::NonFinitePose {
+                id: self.header.gripper_id.clone(),
+            });
+        }
+        self
+    }
+
+    /// Also hide an object from the overhead camera while the gripper is just above it (the arm
+    /// in the line of sight): laterally within 5 cm and at most 20 cm above. Off by default.
+    pub fn with_arm_occlusion(mut self, on: bool) -> Self {
+        self.arm_occlusion = on;
+        self
+    }
+
+    /// The header of the cell.
+    pub fn header(&self) -> &Header {
+        &self.header
+    }
+
+    /// Time of the last frame, seconds (0 before any).
+    pub fn time_s(&self) -> f64 {
+        self.recorded.last().map_or(0.0, |r| r.frame.t)
+    }
+
+    /// The gripper pose of the last frame.
+    pub fn gripper_pose(&self) -> &Pose {
+        &self.world_from_gripper
+    }
+
+    /// Whether the gripper is closed now.
+    pub fn gripper_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The id of the held object, if any.
+    pub fn held(&self) -> Option<&str> {
+        self.held
+            .and_then(|(index, _)| self.bodies.get(index))
+            .map(|b| b.id.as_str())
+    }
+
+    /// Whether a skill is being demonstrated (between start and stop).
+    pub fn in_skill(&self) -> bool {
+        self.in_skill
+    }
+
+    /// The true pose of an object now.
+    pub fn object_pose(&self, id: &str) -> Option<Pose> {
+        self.bodies
+            .iter()
+            .find(|b| b.id == id)
+            .map(|b| b.world_from_object)
+    }
+
+    /// The ground truth: every object in every frame at its true pose.
+    pub fn true_frames(&self) -> Vec<Frame> {
+        self.recorded.iter().map(|r| r.frame.clone()).collect()
+    }
+
+    /// What the overhead camera perceives: object poses with the noise model, dropouts, the held
+    /// object occluded (and the arm's occlusion if enabled). Deterministic for the seed; the
+    /// gripper pose and state are exact (they come from the robot).
+    pub fn frames(&self) -> Vec<Frame> {
+        let mut camera = Camera::overhead(self.noise.clone(), self.seed ^ CAMERA_SEED_SALT);
+        self.recorded
+            .iter()
+            .map(|recorded| {
+                let frame = &recorded.frame;
+                let objects = frame
+                    .objects
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(index, truth)| {
+                        let occluded = recorded.held == Some(index)
+                            || (self.arm_occlusion
+                                && arm_hides(&frame.world_from_gripper, &truth.world_from_object));
+                        camera.observe(&truth.id, &truth.class, &truth.world_from_object, occluded)
+                    })
+                    .collect();
+                Frame {
+                    t: frame.t,
+                    world_from_gripper: frame.world_from_gripper,
+                    gripper_closed: frame.gripper_closed,
+                    objects,
+                    event: frame.event,
+                }
+            })
+            .collect()
+    }
+
+    // ----- primitive steps -----
+
+    /// Moves the gripper to `world_from_gripper` in about `duration_s` with the teacher's hand
+    /// (minimum jerk, tremor, perhaps a hesitation). A held object moves with it.
+    pub fn move_to(
+        &mut self,
+        world_from_gripper: Pose,
+        duration_s: f64,
+    ) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        if !pose_is_finite(&world_from_gripper) {
+            return Err(self.step_error("move_to", "target pose is not finite"));
+        }
+        if !(duration_s.is_finite() && duration_s >= 0.0) {
+            return Err(self.step_error("move_to", format!("duration {duration_s} s")));
+        }
+        let poses = self.hand.segment(
+            &self.nominal_gripper,
+            &world_from_gripper,
+            duration_s,
+            self.rate_hz,
+        );
+        self.nominal_gripper = world_from_gripper;
+        for pose in poses {
+            self.world_from_gripper = pose;
+            self.emit(None);
+        }
+        Ok(self)
+    }
+
+    /// Holds still (tremor only) for `duration_s`.
+    pub fn pause(&mut self, duration_s: f64) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        if !(duration_s.is_finite() && duration_s >= 0.0) {
+            return Err(self.step_error("pause", format!("duration {duration_s} s")));
+        }
+        for pose in self
+            .hand
+            .pause(&self.nominal_gripper, duration_s, self.rate_hz)
+        {
+            self.world_from_gripper = pose;
+            self.emit(None);
+        }
+        Ok(self)
+    }
+
+    /// Presses the waypoint button (only inside a skill): one frame with the `waypoint` event.
+    pub fn waypoint(&mut self) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        if !self.in_skill {
+            return Err(self.step_error("waypoint", "outside a skill"));
+        }
+        self.button(Event::Waypoint);
+        Ok(self)
+    }
+
+    /// Presses the start button: one frame with the `start` event.
+    pub fn start(&mut self) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        if self.in_skill {
+            return Err(self.step_error("start", "already inside a skill"));
+        }
+        self.in_skill = true;
+        self.button(Event::Start);
+        Ok(self)
+    }
+
+    /// Presses the stop button: one frame with the `stop` event.
+    pub fn stop(&mut self) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        if !self.in_skill {
+            return Err(self.step_error("stop", "outside a skill"));
+        }
+        self.in_skill = false;
+        self.button(Event::Stop);
+        Ok(self)
+    }
+
+    /// Presses the gripper button: one frame with the `gripper` event and the new state.
+    /// Closing attaches the object whose centre is nearest the TCP within
+    /// [`GRASP_TOLERANCE_M`] (if any); opening releases the held object, which drops onto the
+    /// table or the top of the object below its centre and lies flat.
+    pub fn toggle_gripper(&mut self) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        self.world_from_gripper = self.hold_sample();
+        self.closed = !self.closed;
+        if self.closed {
+            let tcp = self.world_from_gripper.translation.vector;
+            let nearest = self
+                .bodies
+                .iter()
+                .enumerate()
+                .map(|(index, b)| (index, (b.world_from_object.translation.vector - tcp).norm()))
+                .filter(|(_, distance)| *distance <= GRASP_TOLERANCE_M)
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            self.held = nearest.map(|(index, _)| {
+                let gripper_from_object =
+                    self.world_from_gripper.inverse() * self.bodies[index].world_from_object;
+                (index, gripper_from_object)
+            });
+        } else if let Some((index, _)) = self.held.take() {
+            self.settle(index);
+        }
+        self.emit(Some(Event::Gripper));
+        Ok(self)
+    }
+
+    /// The teacher moves an object by hand between demonstrations (not inside a skill, not the
+    /// held object): it is at `world_from_object` from the next frame on, exactly as given.
+    pub fn rearrange(
+        &mut self,
+        id: &str,
+        world_from_object: Pose,
+    ) -> Result<&mut Self, SynthError> {
+        self.begin()?;
+        if self.in_skill {
+            return Err(self.step_error("rearrange", format!("{id}: inside a skill")));
+        }
+        if !pose_is_finite(&world_from_object) {
+            return Err(SynthError::NonFinitePose { id: id.to_string() });
+        }
+        let index = self.index_of(id)?;
+        if self.held.is_some_and(|(held, _)| held == index) {
+            return Err(self.step_error("rearrange", format!("{id}: held by the gripper")));
+        }
+        self.bodies[index].world_from_object = world_from_object;
+        self.world_from_gripper = self.hold_sample();
+        self.emit(None);
+        Ok(self)
+    }
+
+    // ----- demonstrations -----
+
+    /// One skill: approach above `obj`, waypoint, descend, close, waypoint, retreat, waypoint.
+    pub fn demo_pick_from_spot(&mut self, obj: &str) -> Result<&mut Self, SynthError> {
+        self.check_can_pick("demo_pick_from_spot", obj)?;
+        self.demo(|s| s.pick_motion(obj))
+    }
+
+    /// One skill: the same motion as a pick, of an object that lies on another one.
+    pub fn demo_unstack(&mut self, obj: &str) -> Result<&mut Self, SynthError> {
+        self.check_can_pick("demo_unstack", obj)?;
+        self.demo(|s| s.pick_motion(obj))
+    }
+
+    /// One skill: carry the held object above `spot`, waypoint, descend, open, waypoint,
+    /// retreat, waypoint. The object ends on the spot's surface, yaw aligned to the spot.
+    pub fn demo_place_on_spot(&mut self, spot: &str) -> Result<&mut Self, SynthError> {
+        self.check_holding("demo_place_on_spot")?;
+        let world_from_spot = self.spot_pose(spot)?;
+        self.demo(|s| s.place_motion(&world_from_spot, world_from_spot.translation.vector.z))
+    }
+
+    /// One skill: carry the held object above `obj`, descend, open; it ends on `obj`'s top.
+    pub fn demo_stack_on(&mut self, obj: &str) -> Result<&mut Self, SynthError> {
+        self.check_holding("demo_stack_on")?;
+        let target = self.index_of(obj)?;
+        if self.held.is_some_and(|(held, _)| held == target) {
+            return Err(self.step_error("demo_stack_on", format!("{obj} is the held object")));
+        }
+        let body = &self.bodies[target];
+        let world_from_support = body.world_from_object;
+        let top = top_z(body);
+        self.demo(|s| s.place_motion(&world_from_support, top))
+    }
+
+    /// One non-atomic skill: pick `obj` and place it on `spot` between one start and one stop.
+    pub fn demo_pick_and_place(&mut self, obj: &str, spot: &str) -> Result<&mut Self, SynthError> {
+        self.check_can_pick("demo_pick_and_place", obj)?;
+        let world_from_spot = self.spot_pose(spot)?;
+        self.demo(|s| {
+            s.pick_motion(obj)?;
+            s.place_motion(&world_from_spot, world_from_spot.translation.vector.z)
+        })
+    }
+
+    // ----- internals -----
+
+    /// The first step emits the first frames (the scene before any button), so perception
+    /// settles before the first start.
+    fn begin(&mut self) -> Result<(), SynthError> {
+        if let Some(error) = &self.invalid {
+            return Err(error.clone());
+        }
+        if self.recorded.is_empty() {
+            self.emit(None);
+            for pose in self
+                .hand
+                .pause(&self.nominal_gripper, SETTLE_S, self.rate_hz)
+            {
+                self.world_from_gripper = pose;
+                self.emit(None);
+            }
+        }
+        Ok(())
+    }
+
+    /// Wraps a motion in settle, start … dwell, stop.
+    fn demo(
+        &mut self,
+        body: impl FnOnce(&mut Self) -> Result<&mut Self, SynthError>,
+    ) -> Result<&mut Self, SynthError> {
+        if self.in_skill {
+            return Err(self.step_error("demo", "already inside a skill"));
+        }
+        self.pause(SETTLE_S)?;
+        self.start()?;
+        body(self)?;
+        self.pause(DWELL_BEFORE_STOP_S)?;
+        self.stop()
+    }
+
+    fn pick_motion(&mut self, obj: &str) -> Result<&mut Self, SynthError> {
+        let index = self.index_of(obj)?;
+        let world_from_object = self.bodies[index].world_from_object;
+        let current_yaw = yaw_of(&self.nominal_gripper.rotation);
+        let yaw = nearest_equivalent(yaw_of(&world_from_object.rotation), current_yaw);
+        let aim = self.hand.aim_offset();
+        let grasp = Pose::from_parts(
+            Translation3::from(world_from_object.translation.vector + aim),
+            tool_down(yaw),
+        );
+        let above = raised(&grasp, APPROACH_HEIGHT_M);
+        let d = self.hand.tempo(2.0);
+        self.move_to(above, d)?;
+        let d = self.hand.tempo(0.3);
+        self.pause(d)?.waypoint()?;
+        let d = self.hand.tempo(1.0);
+        self.move_to(grasp, d)?;
+        let d = self.hand.tempo(0.3);
+        self.pause(d)?.toggle_gripper()?;
+        if self.held.map(|(held, _)| held) != Some(index) {
+            return Err(self.step_error("pick", format!("{obj} is not between the fingers")));
+        }
+        let d = self.hand.tempo(0.5);
+        self.pause(d)?.waypoint()?;
+        let d = self.hand.tempo(1.0);
+        self.move_to(above, d)?;
+        let d = self.hand.tempo(0.3);
+        self.pause(d)?.waypoint()
+    }
+
+    /// Carries the held object onto `support_top_z` at the x, y of `world_from_target`, yaw
+    /// aligned to it (modulo quarter turns, the nearer way), releases it and retreats.
+    fn place_motion(
+        &mut self,
+        world_from_target: &Pose,
+        support_top_z: f64,
+    ) -> Result<&mut Self, SynthError> {
+        let Some((index, gripper_from_object)) = self.held else {
+            return Err(self.step_error("place", "the gripper holds nothing"));
+        };
+        let world_from_object = self.bodies[index].world_from_object;
+        let object_yaw = yaw_of(&world_from_object.rotation);
+        let target_yaw = nearest_equivalent(yaw_of(&world_from_target.rotation), object_yaw);
+        let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), target_yaw - object_yaw);
+        let object_rotation = turn * world_from_object.rotation;
+        let half_height = half_height(&self.bodies[index].size_m, &object_rotation);
+        let aim = self.hand.aim_offset();
+        let target = world_from_target.translation.vector;
+        let object_position = Vector3::new(
+            target.x + aim.x,
+            target.y + aim.y,
+            support_top_z + half_height + RELEASE_CLEARANCE_M,
+        );
+        let gripper_rotation = object_rotation * gripper_from_object.rotation.inverse();
+        let gripper_position =
+            object_position - gripper_rotation * gripper_from_object.translation.vector;
+        let release = Pose::from_parts(Translation3::from(gripper_position), gripper_rotation);
+        let above = raised(&release, APPROACH_HEIGHT_M);
+        // Lift first when the object is low, so it does not sweep through others.
+        if self.nominal_gripper.translation.vector.z < above.translation.vector.z {
+            let mut lifted = self.nominal_gripper;
+            lifted.translation.vector.z = above.translation.vector.z;
+            let d = self.hand.tempo(0.8);
+            self.move_to(lifted, d)?;
+        }
+        let d = self.hand.tempo(2.0);
+        self.move_to(above, d)?;
+        let d = self.hand.tempo(0.3);
+        self.pause(d)?.waypoint()?;
+        let d = self.hand.tempo(1.0);
+        self.move_to(release, d)?;
+        let d = self.hand.tempo(0.3);
+        self.pause(d)?.toggle_gripper()?;
+        let d = self.hand.tempo(0.5);
+        self.pause(d)?.waypoint()?;
+        let d = self.hand.tempo(1.0);
+        self.move_to(above, d)?;
+        let d = self.hand.tempo(0.3);
+        self.pause(d)?.waypoint()
+    }
+
+    fn check_can_pick(&self, step: &'static str, obj: &str) -> Result<(), SynthError> {
+        if let Some(error) = &self.invalid {
+            return Err(error.clone());
+        }
+        self.index_of(obj)?;
+        if self.closed || self.held.is_some() {
+            return Err(self.step_error(step, "the gripper must be open and empty"));
+        }
+        if self.in_skill {
+            return Err(self.step_error(step, "already inside a skill"));
+        }
+        Ok(())
+    }
+
+    fn check_holding(&self, step: &'static str) -> Result<(), SynthError> {
+        if let Some(error) = &self.invalid {
+            return Err(error.clone());
+        }
+        if self.held.is_none() {
+            return Err(self.step_error(step, "the gripper holds nothing"));
+        }
+        if self.in_skill {
+            return Err(self.step_error(step, "already inside a skill"));
+        }
+        Ok(())
+    }
+
+    fn index_of(&self, id: &str) -> Result<usize, SynthError> {
+        self.bodies
+            .iter()
+            .position(|b| b.id == id)
+            .ok_or_else(|| SynthError::UnknownObject { id: id.to_string() })
+    }
+
+    fn spot_pose(&self, id: &str) -> Result<Pose, SynthError> {
+        self.header
+            .spots
+            .iter()
+            .find(|s| s.id == id)
+            .map(|s| s.world_from_spot)
+            .ok_or_else(|| SynthError::UnknownSpot { id: id.to_string() })
+    }
+
+    fn step_error(&self, step: &'static str, message: impl Into<String>) -> SynthError {
+        SynthError::InvalidStep {
+            step,
+            t_s: self.time_s(),
+            message: message.into(),
+        }
+    }
+
+    /// One frame's worth of tremor around the nominal pose (for button presses).
+    fn hold_sample(&mut self) -> Pose {
+        let period_s = 1.0 / self.rate_hz;
+        self.hand
+            .pause(&self.nominal_gripper, period_s, self.rate_hz)
+            .first()
+            .copied()
+            .unwrap_or(self.nominal_gripper)
+    }
+
+    fn button(&mut self, event: Event) {
+        self.world_from_gripper = self.hold_sample();
+        self.emit(Some(event));
+    }
+
+    /// Records the current state as the next frame, one period after the last.
+    fn emit(&mut self, event: Option<Event>) {
+        if let Some((index, gripper_from_object)) = self.held {
+            if let Some(body) = self.bodies.get_mut(index) {
+                body.world_from_object = self.world_from_gripper * gripper_from_object;
+            }
+        }
+        let t = match self.recorded.last() {
+            Some(last) => last.frame.t + 1.0 / self.rate_hz,
+            None => 0.0,
+        };
+        let objects = self
+            .bodies
+            .iter()
+            .map(|b| ObjectObs {
+                id: b.id.clone(),
+                class: b.class.clone(),
+                world_from_object: b.world_from_object,
+            })
+            .collect();
+        self.recorded.push(Recorded {
+            frame: Frame {
+                t,
+                world_from_gripper: self.world_from_gripper,
+                gripper_closed: self.closed,
+                objects,
+                event,
+            },
+            held: self.held.map(|(index, _)| index),
+        });
+    }
+
+    /// Drops a released body straight down onto the highest support under its centre (the
+    /// table at z = 0 otherwise) and lays it flat, keeping its yaw.
+    fn settle(&mut self, index: usize) {
+        let Some(body) = self.bodies.get(index) else {
+            return;
+        };
+        let rotation = flatten(&body.world_from_object.rotation);
+        let half = half_height(&body.size_m, &rotation);
+        let centre = body.world_from_object.translation.vector;
+        let bottom = centre.z - half;
+        let support_top = self
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(other, _)| *other != index)
+            .filter(|(_, support)| {
+                let top = top_z(support);
+                top <= bottom + SUPPORT_TOLERANCE_M && footprint_contains(support, &centre)
+            })
+            .map(|(_, support)| top_z(support))
+            .fold(0.0, f64::max);
+        let settled = Pose::from_parts(
+            Translation3::new(centre.x, centre.y, support_top + half),
+            rotation,
+        );
+        if let Some(body) = self.bodies.get_mut(index) {
+            body.world_from_object = settled;
+        }
+    }
+}
+
+fn pose_is_finite(pose: &Pose) -> bool {
+    pose.translation.vector.iter().all(|v| v.is_finite())
+        && pose.rotation.coords.iter().all(|v| v.is_finite())
+}
+
+/// The pose moved up by `height_m` along world z.
+fn raised(pose: &Pose, height_m: f64) -> Pose {
+    let mut raised = *pose;
+    raised.translation.vector.z += height_m;
+    raised
+}
+
+/// The local axis (0, 1, 2) of a rotation that is closest to vertical.
+fn vertical_axis(rotation: &UnitQuaternion<f64>) -> usize {
+    let matrix = rotation.to_rotation_matrix();
+    // Row 2 holds the world-z components of the local axes.
+    (0..3)
+        .max_by(|a, b| matrix[(2, *a)].abs().total_cmp(&matrix[(2, *b)].abs()))
+        .unwrap_or(2)
+}
+
+/// Half the extent of a box along world z (its most vertical axis).
+fn half_height(size_m: &[f64; 3], rotation: &UnitQuaternion<f64>) -> f64 {
+    size_m[vertical_axis(rotation)] / 2.0
+}
+
+/// World z of the top of a body.
+fn top_z(body: &Body) -> f64 {
+    body.world_from_object.translation.vector.z
+        + half_height(&body.size_m, &body.world_from_object.rotation)
+}
+
+/// The rotation turned so that its most vertical axis is exactly vertical (lying flat).
+fn flatten(rotation: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let axis = vertical_axis(rotation);
+    let mut local = Vector3::zeros();
+    local[axis] = 1.0;
+    let world = rotation * local;
+    let up = if world.z >= 0.0 {
+        Vector3::z()
+    } else {
+        -Vector3::z()
+    };
+    let correction =
+        UnitQuaternion::rotation_between(&world, &up).unwrap_or_else(UnitQuaternion::identity);
+    correction * rotation
+}
+
+/// Whether a point lies over the footprint of a body (its two horizontal axes).
+fn footprint_contains(body: &Body, point: &Vector3<f64>) -> bool {
+    let local = body
+        .world_from_object
+        .inverse_transform_vector(&(point - body.world_from_object.translation.vector));
+    let up = vertical_axis(&body.world_from_object.rotation);
+    (0..3)
+        .filter(|axis| *axis != up)
+        .all(|axis| local[axis].abs() <= body.size_m[axis] / 2.0)
+}
+
+/// The yaw of a rotation about world z: the heading of its most horizontal local axis among
+/// x and y (x first), in (−π, π].
+fn yaw_of(rotation: &UnitQuaternion<f64>) -> f64 {
+    let x = rotation * Vector3::x();
+    if x.xy().norm() >= std::f64::consts::FRAC_1_SQRT_2 {
+        return x.y.atan2(x.x);
+    }
+    let y = rotation * Vector3::y();
+    wrap_pi(y.y.atan2(y.x) - FRAC_PI_2)
+}
+
+/// `yaw` plus a whole number of quarter turns, as near to `reference` as possible (a cube's
+/// top face looks the same after a quarter turn).
+fn nearest_equivalent(yaw: f64, reference: f64) -> f64 {
+    let turns = ((reference - yaw) / FRAC_PI_2).round();
+    yaw + turns * FRAC_PI_2
+}
+
+/// An angle in (−π, π].
+fn wrap_pi(angle: f64) -> f64 {
+    let wrapped = angle.rem_euclid(2.0 * PI);
+    if wrapped > PI {
+        wrapped - 2.0 * PI
+    } else {
+        wrapped
+    }
+}
+
+/// Whether the arm, just above an object, hides it from the overhead camera.
+fn arm_hides(world_from_gripper: &Pose, world_from_object: &Pose) -> bool {
+    let tcp = world_from_gripper.translation.vector;
+    let centre = world_from_object.translation.vector;
+    let above = tcp.z - centre.z;
+    (tcp.xy() - centre.xy()).norm() < 0.05 && above > 0.0 && above < 0.20
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CUBE_HALF: f64 = PAPER_CUBE_SIZE_M / 2.0;
+
+    fn spot(id: &str) -> Pose {
+        paper_cell_header()
+            .spots
+            .iter()
+            .find(|s| s.id == id)
+            .map(|s| s.world_from_spot)
+            .expect("paper spot")
+    }
+
+    fn cube_on(spot_id: &str, yaw: f64) -> Pose {
+        let mut pose = spot(spot_id);
+        pose.translation.vector.z = CUBE_HALF;
+        pose.rotation = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        pose
+    }
+
+    fn cell(seed: u64) -> Script {
+        Script::new(
+            paper_cell_header(),
+            vec![
+                ("cube_yellow".into(), "cube".into(), cube_on("spot_a", 0.1)),
+                ("cube_red".into(), "cube".into(), cube_on("spot_b", -0.3)),
+                ("cube_green".into(), "cube".into(), cube_on("spot_c", 0.0)),
+            ],
+            seed,
+        )
+    }
+
+    fn horizontal_distance(a: &Pose, b: &Pose) -> f64 {
+        (a.translation.vector.xy() - b.translation.vector.xy()).norm()
+    }
+
+    /// Checks the FORMATS.md rules on a frame sequence and returns the events in order.
+    fn checked_events(frames: &[Frame]) -> Vec<Event> {
+        let mut inside = false;
+        let mut events = vec![];
+        let mut previous_t = f64::NEG_INFINITY;
+        let mut previous_closed = None;
+        for (index, frame) in frames.iter().enumerate() {
+            assert!(frame.t >= previous_t, "time goes back at frame {index}");
+            previous_t = frame.t;
+            if let Some(closed) = previous_closed {
+                // The gripper state changes exactly at gripper events.
+                assert_eq!(
+                    closed != frame.gripper_closed,
+                    frame.event == Some(Event::Gripper),
+                    "frame {index}"
+                );
+            }
+            previous_closed = Some(frame.gripper_closed);
+            let mut ids: Vec<&str> = frame.objects.iter().map(|o| o.id.as_str()).collect();
+            ids.sort_unstable();
+            ids.dedup();
+            assert_eq!(
+                ids.len(),
+                frame.objects.len(),
+                "duplicate ids at frame {index}"
+            );
+            match frame.event {
+                Some(Event::Start) => {
+                    assert!(!inside, "start inside a skill at frame {index}");
+                    inside = true;
+                }
+                Some(Event::Stop) => {
+                    assert!(inside, "stop outside a skill at frame {index}");
+                    inside = false;
+                }
+                Some(Event::Waypoint) => assert!(inside, "waypoint outside at frame {index}"),
+                Some(Event::Gripper) | None => {}
+            }
+            events.extend(frame.event);
+        }
+        assert!(!inside, "recording ends inside a skill");
+        events
+    }
+
+    #[test]
+    fn paper_cell_header_matches_the_brief() {
+        let header = paper_cell_header();
+        assert_eq!(header.gripper_id, "gripper");
+        let ids: Vec<&str> = header.spots.iter().map(|s| s.id.as_str()).collect();
+        assert_eq!(ids, ["spot_a", "spot_b", "spot_c"]);
+        for pair in header.spots.windows(2) {
+            let gap = (pair[1].world_from_spot.translation.vector
+                - pair[0].world_from_spot.translation.vector)
+                .norm();
+            assert!((gap - 0.15).abs() < 1e-12);
+        }
+        for spot in &header.spots {
+            let p = spot.world_from_spot.translation.vector;
+            assert!((0.45..=0.5).contains(&p.x) && p.z == 0.0);
+            assert_eq!(spot.size_m, [0.08, 0.08]);
+        }
+        assert_eq!(header.classes["cube"].size_m, [0.05; 3]);
+        assert_eq!(header.robot.as_deref(), Some("doosan-m0609"));
+    }
+
+    #[test]
+    fn tool_down_is_doosan_b_180() {
+        let rotation = tool_down(0.7);
+        let z = rotation * Vector3::z();
+        assert!((z + Vector3::z()).norm() < 1e-12);
+        let x = rotation * Vector3::x();
+        assert!((x.y.atan2(x.x) - 0.7).abs() < 1e-12);
+        assert!((yaw_of(&rotation) - 0.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pick_demo_ends_with_the_cube_attached_and_lifted() {
+        let mut script = cell(1);
+        script.demo_pick_from_spot("cube_red").expect("pick");
+        assert_eq!(script.held(), Some("cube_red"));
+        assert!(script.gripper_closed());
+        let frames = script.true_frames();
+        let last = frames.last().expect("frames");
+        assert_eq!(last.event, Some(Event::Stop));
+        assert!(last.gripper_closed);
+        let red = last
+            .objects
+            .iter()
+            .find(|o| o.id == "cube_red")
+            .expect("red in truth");
+        let lift = red.world_from_object.translation.vector.z - CUBE_HALF;
+        assert!(lift > APPROACH_HEIGHT_M - 0.005, "lift {lift}");
+        // Held between the fingers: the cube centre stays at the TCP.
+        let offset = (red.world_from_object.translation.vector
+            - last.world_from_gripper.translation.vector)
+            .norm();
+        assert!(offset < GRASP_TOLERANCE_M);
+        // The other cubes did not move.
+        let yellow = script.object_pose("cube_yellow").expect("yellow");
+        assert!(
+            (yellow.translation.vector - cube_on("spot_a", 0.1).translation.vector).norm() < 1e-12
+        );
+        // Top-down grasp, yaw aligned with the cube (modulo quarter turns).
+        let grip = last.world_from_gripper.rotation;
+        assert!((grip * Vector3::z()).z < -0.99);
+        let relative = wrap_pi(yaw_of(&grip) - (-0.3));
+        let off_quarter = (relative / FRAC_PI_2 - (relative / FRAC_PI_2).round()).abs() * FRAC_PI_2;
+        assert!(off_quarter < 0.02, "yaw misalignment {off_quarter}");
+    }
+
+    #[test]
+    fn place_demo_leaves_the_cube_resting_on_the_spot() {
+        let mut script = cell(2);
+        script
+            .demo_pick_from_spot("cube_red")
+            .expect("pick")
+            .rearrange("cube_yellow", Pose::translation(0.30, 0.25, CUBE_HALF))
+            .expect("rearrange is outside a skill");
+        // spot_a is free now.
+        script.demo_place_on_spot("spot_a").expect("place");
+        assert_eq!(script.held(), None);
+        assert!(!script.gripper_closed());
+        let red = script.object_pose("cube_red").expect("red");
+        assert!(
+            (red.translation.vector.z - 0.025).abs() < 1e-9,
+            "z {}",
+            red.translation.vector.z
+        );
+        assert!(horizontal_distance(&red, &spot("spot_a")) < 0.005);
+        // It lies flat after settling.
+        assert!((red.rotation * Vector3::z()).z > 1.0 - 1e-9);
+        let events = checked_events(&script.true_frames());
+        assert_eq!(events.iter().filter(|e| **e == Event::Start).count(), 2);
+    }
+
+    #[test]
+    fn stack_demo_leaves_the_cube_on_the_other() {
+        let mut script = cell(3);
+        script.demo_pick_from_spot("cube_yellow").expect("pick");
+        script.demo_stack_on("cube_green").expect("stack");
+        let yellow = script.object_pose("cube_yellow").expect("yellow");
+        let green = script.object_pose("cube_green").expect("green");
+        assert!((yellow.translation.vector.z - 0.075).abs() < 1e-9);
+        assert!(horizontal_distance(&yellow, &green) < 0.005);
+        assert!((green.translation.vector.z - 0.025).abs() < 1e-12);
+        // And it comes off again.
+        script.demo_unstack("cube_yellow").expect("unstack");
+        assert_eq!(script.held(), Some("cube_yellow"));
+        assert!(
+            script
+                .object_pose("cube_yellow")
+                .expect("yellow")
+                .translation
+                .vector
+                .z
+                > 0.15
+        );
+    }
+
+    #[test]
+    fn a_cube_released_off_its_support_falls_to_the_table() {
+        let mut script = cell(4).with_style(HumanStyle::machine());
+        script.demo_pick_from_spot("cube_yellow").expect("pick");
+        // Release 6 cm beside the red cube: its centre is off red's footprint.
+        let red = script.object_pose("cube_red").expect("red");
+        let beside = Pose::from_parts(
+            Translation3::new(red.translation.x + 0.06, red.translation.y, 0.2),
+            tool_down(0.0),
+        );
+        script
+            .start()
+            .and_then(|s| s.move_to(beside, 1.0))
+            .and_then(|s| s.toggle_gripper())
+            .and_then(|s| s.stop())
+            .expect("steps");
+        let yellow = script.object_pose("cube_yellow").expect("yellow");
+        assert!((yellow.translation.vector.z - CUBE_HALF).abs() < 1e-12);
+    }
+
+    #[test]
+    fn events_come_in_a_valid_order() {
+        let mut script = cell(5);
+        script.demo_pick_from_spot("cube_green").expect("pick");
+        script.demo_place_on_spot("spot_c").expect("place back");
+        let frames = script.true_frames();
+        let events = checked_events(&frames);
+        use Event::*;
+        let pick = [Start, Waypoint, Gripper, Waypoint, Waypoint, Stop];
+        assert_eq!(&events[..6], &pick);
+        assert_eq!(&events[6..12], &pick);
+        // A little perception time before the first start.
+        let first_start = frames
+            .iter()
+            .find(|f| f.event == Some(Start))
+            .expect("start");
+        assert!(first_start.t >= SETTLE_S);
+        assert_eq!(frames[0].t, 0.0);
+        // At least a second of stillness before every stop.
+        for (index, frame) in frames.iter().enumerate() {
+            if frame.event == Some(Stop) {
+                let since = frames[..index]
+                    .iter()
+                    .rev()
+                    .take_while(|f| f.event.is_none())
+                    .count();
+                assert!(since as f64 / DEFAULT_RATE_HZ >= 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn pick_and_place_is_one_skill() {
+        let mut script = cell(6);
+        // Free spot_b: red goes on green in one non-atomic demonstration first.
+        script.demo_pick_from_spot("cube_red").expect("pick");
+        script.demo_stack_on("cube_green").expect("stack");
+        script
+            .demo_pick_and_place("cube_yellow", "spot_b")
+            .expect("pick and place");
+        let events = checked_events(&script.true_frames());
+        let last_start = events
+            .iter()
+            .rposition(|e| *e == Event::Start)
+            .expect("start");
+        let tail = &events[last_start..];
+        assert_eq!(tail.iter().filter(|e| **e == Event::Gripper).count(), 2);
+        assert_eq!(tail.iter().filter(|e| **e == Event::Waypoint).count(), 6);
+        assert_eq!(tail.last(), Some(&Event::Stop));
+        let yellow = script.object_pose("cube_yellow").expect("yellow");
+        assert!((yellow.translation.vector.z - 0.025).abs() < 1e-9);
+        assert!(horizontal_distance(&yellow, &spot("spot_b")) < 0.005);
+    }
+
+    #[test]
+    fn observed_frames_hide_the_held_cube_and_add_noise() {
+        let mut script = cell(7);
+        script.demo_pick_from_spot("cube_red").expect("pick");
+        let truth = script.true_frames();
+        let seen = script.frames();
+        assert_eq!(truth.len(), seen.len());
+        let mut held_seen = 0;
+        let mut held_frames = 0;
+        let mut errors = vec![];
+        let mut dropped = 0usize;
+        for (t, s) in truth.iter().zip(&seen) {
+            assert_eq!(t.t, s.t);
+            assert_eq!(t.event, s.event);
+            assert_eq!(t.world_from_gripper, s.world_from_gripper);
+            if t.gripper_closed {
+                held_frames += 1;
+                held_seen += s.objects.iter().filter(|o| o.id == "cube_red").count();
+            }
+            dropped += t.objects.len() - s.objects.len();
+            for obs in &s.objects {
+                let true_pose = &t
+                    .objects
+                    .iter()
+                    .find(|o| o.id == obs.id)
+                    .expect("same ids")
+                    .world_from_object;
+                errors.push(
+                    (obs.world_from_object.translation.vector - true_pose.translation.vector)
+                        .norm(),
+                );
+            }
+        }
+        assert!(held_frames > 10);
+        assert_eq!(held_seen, 0, "the held cube is occluded");
+        assert!(dropped > held_frames, "dropouts besides the occlusion");
+        // Noisy but about right: depth σ 5 mm plus up to 10 mm of bias.
+        assert!(errors.iter().all(|e| *e < 0.05));
+        assert!(errors.iter().any(|e| *e > 0.001));
+        // No noise: observed = truth minus the held cube.
+        let mut clean = cell(7).with_noise(CameraNoise::none());
+        clean.demo_pick_from_spot("cube_red").expect("pick");
+        for (t, s) in clean.true_frames().iter().zip(clean.frames()) {
+            let expected = if t.gripper_closed { 2 } else { 3 };
+            assert_eq!(s.objects.len(), expected);
+        }
+    }
+
+    #[test]
+    fn deterministic_for_a_seed() {
+        let run = |seed| {
+            let mut script = cell(seed);
+            script.demo_pick_from_spot("cube_yellow").expect("pick");
+            script.demo_stack_on("cube_red").expect("stack");
+            (script.frames(), script.true_frames())
+        };
+        assert_eq!(run(11), run(11));
+        assert_ne!(run(11).0, run(12).0);
+        assert_ne!(run(11).1, run(12).1);
+        // Asking twice gives the same observation.
+        let mut script = cell(11);
+        script.demo_pick_from_spot("cube_yellow").expect("pick");
+        assert_eq!(script.frames(), script.frames());
+    }
+
+    #[test]
+    fn rate_sets_the_frame_spacing() {
+        let mut script = cell(8).with_rate(60.0);
+        script.pause(1.0).expect("pause");
+        let frames = script.true_frames();
+        assert!((frames[1].t - frames[0].t - 1.0 / 60.0).abs() < 1e-12);
+        // The initial settle (1 s) plus the 1 s pause, at 60 Hz.
+        assert!((118..=122).contains(&frames.len()), "{}", frames.len());
+    }
+
+    #[test]
+    fn invalid_requests_are_errors_not_panics() {
+        let mut script = cell(9);
+        assert!(matches!(
+            script.waypoint(),
+            Err(SynthError::InvalidStep { .. })
+        ));
+        assert!(matches!(script.stop(), Err(SynthError::InvalidStep { .. })));
+        assert!(matches!(
+            script.demo_place_on_spot("spot_a"),
+            Err(SynthError::InvalidStep { .. })
+        ));
+        assert!(matches!(
+            script.demo_pick_from_spot("cube_blue"),
+            Err(SynthError::UnknownObject { .. })
+        ));
+        script.demo_pick_from_spot("cube_red").expect("pick");
+        assert!(matches!(
+            script.demo_place_on_spot("spot_z"),
+            Err(SynthError::UnknownSpot { .. })
+        ));
+        assert!(matches!(
+            script.rearrange("cube_red", cube_on("spot_b", 0.0)),
+            Err(SynthError::InvalidStep { .. })
+        ));
+        script.start().expect("start");
+        assert!(script.start().is_err());
+        assert!(script
+            .rearrange("cube_green", cube_on("spot_b", 0.0))
+            .is_err());
+        assert!(script.move_to(home_pose(), f64::NAN).is_err());
+        assert!(script.pause(-1.0).is_err());
+
+        let bad_class = Script::new(
+            paper_cell_header(),
+            vec![("x".into(), "sphere".into(), cube_on("spot_a", 0.0))],
+            0,
+        );
+        assert!(matches!(
+            bad_class.clone().pause(1.0),
+            Err(SynthError::UndeclaredClass { .. })
+        ));
+        assert!(bad_class.true_frames().is_empty());
+        let mut bad_rate = cell(0).with_rate(0.0);
+        assert!(matches!(
+            bad_rate.pause(1.0),
+            Err(SynthError::InvalidRate { .. })
+        ));
+        let mut twice = Script::new(
+            paper_cell_header(),
+            vec![
+                ("x".into(), "cube".into(), cube_on("spot_a", 0.0)),
+                ("x".into(), "cube".into(), cube_on("spot_b", 0.0)),
+            ],
+            0,
+        );
+        assert!(matches!(
+            twice.pause(1.0),
+            Err(SynthError::DuplicateObject { .. })
+        ));
+    }
+
+    #[test]
+    fn closing_on_nothing_holds_nothing() {
+        let mut script = cell(10);
+        script.toggle_gripper().expect("close");
+        assert!(script.gripper_closed());
+        assert_eq!(script.held(), None);
+        assert!(matches!(
+            script.demo_pick_from_spot("cube_red"),
+            Err(SynthError::InvalidStep { .. })
+        ));
     }
 }
