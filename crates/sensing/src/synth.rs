@@ -325,6 +325,18 @@ impl Script {
             .collect()
     }
 
+    /// The observed recording ([`Script::frames`]) as `semskill-demo` v1 text: the header line,
+    /// then one line per frame.
+    pub fn recording(&self) -> String {
+        let mut text = crate::writer::header_to_line(&self.header);
+        text.push('\n');
+        for frame in self.frames() {
+            text.push_str(&crate::writer::frame_to_line(&frame));
+            text.push('\n');
+        }
+        text
+    }
+
     // ----- primitive steps -----
 
     /// Moves the gripper to `world_from_gripper` in about `duration_s` with the teacher's hand
@@ -1176,6 +1188,36 @@ mod tests {
         let mut script = cell(11);
         script.demo_pick_from_spot("cube_yellow").expect("pick");
         assert_eq!(script.frames(), script.frames());
+    }
+
+    #[test]
+    fn the_recording_reads_back_as_valid_semskill_demo() {
+        let mut script = cell(12);
+        script.demo_pick_from_spot("cube_green").expect("pick");
+        script.demo_stack_on("cube_red").expect("stack");
+        script.demo_unstack("cube_green").expect("unstack");
+        script.demo_place_on_spot("spot_c").expect("place");
+        let text = script.recording();
+        let mut reader =
+            crate::reader::RecordingReader::from_reader("synth.jsonl", text.as_bytes())
+                .expect("header");
+        assert_eq!(reader.header(), script.header());
+        let read: Vec<Frame> = reader
+            .by_ref()
+            .map(|frame| frame.expect("valid frame").frame)
+            .collect();
+        assert_eq!(reader.unterminated_skill(), None);
+        let observed = script.frames();
+        assert_eq!(read.len(), observed.len());
+        for (back, original) in read.iter().zip(&observed) {
+            assert_eq!(back.event, original.event);
+            assert_eq!(back.gripper_closed, original.gripper_closed);
+            assert_eq!(back.objects.len(), original.objects.len());
+            let moved = (back.world_from_gripper.translation.vector
+                - original.world_from_gripper.translation.vector)
+                .norm();
+            assert!(moved < 1e-9);
+        }
     }
 
     #[test]
