@@ -1,0 +1,103 @@
+//! A* with an admissible heuristic under unit costs: returns cost-optimal plans. Ties on f
+//! go to lower h, then to the earlier insertion. States whose g improves are reopened, since
+//! LM-cut is not consistent.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use super::greedy::extract;
+use super::{exhausted, LimitGuard, Outcome, SearchLimits, SearchStats};
+use crate::heuristic::Heuristic;
+use crate::state::{apply_into, is_goal, pack, StateRegistry};
+use crate::succgen::SuccessorGenerator;
+use crate::task::Task;
+
+const NONE: u32 = u32::MAX;
+const UNKNOWN: u32 = u32::MAX;
+const DEAD: u32 = u32::MAX - 1;
+
+pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -> Outcome {
+    let succgen = SuccessorGenerator::new(task);
+    let mut registry = StateRegistry::new(task.num_facts());
+    let mut parent: Vec<u32> = Vec::new();
+    let mut parent_op: Vec<u32> = Vec::new();
+    let mut g: Vec<u32> = Vec::new();
+    let mut h: Vec<u32> = Vec::new();
+    // (f, h, insertion counter, state, g at insertion)
+    let mut open: BinaryHeap<Reverse<(u32, u32, u64, u32, u32)>> = BinaryHeap::new();
+    let mut counter = 0u64;
+    let mut stats = SearchStats::default();
+    let mut guard = LimitGuard::new(limits);
+    let mut applicable = Vec::new();
+    let mut succ = Vec::with_capacity(registry.words());
+
+    let init = pack(&task.init, registry.words());
+    let (init_id, _) = registry.insert(&init);
+    parent.push(NONE);
+    parent_op.push(NONE);
+    g.push(0);
+    stats.evaluated += 1;
+    match heuristic.evaluate(&init, None) {
+        Some(h0) => {
+            h.push(h0);
+            open.push(Reverse((h0, h0, counter, init_id, 0)));
+            counter += 1;
+        }
+        None => {
+            h.push(DEAD);
+        }
+    }
+    let bytes = |registry: &StateRegistry, open_len: usize, n: usize| {
+        registry.bytes() + n * 16 + open_len * 24
+    };
+    while let Some(Reverse((_, _, _, sid, g_at))) = open.pop() {
+        if let Some(limit) = guard.check(|| bytes(&registry, open.len(), g.len())) {
+            stats.peak_states = registry.len() as u64;
+            stats.approx_bytes = bytes(&registry, open.len(), g.len()) as u64;
+            return Outcome::LimitReached(limit, stats);
+        }
+        if g_at > g[sid as usize] {
+            continue; // stale entry: reached more cheaply since
+        }
+        let state = registry.get(sid).to_vec();
+        if is_goal(task, &state) {
+            stats.peak_states = registry.len() as u64;
+            stats.approx_bytes = bytes(&registry, open.len(), g.len()) as u64;
+            return Outcome::Plan(extract(sid, &parent, &parent_op), stats);
+        }
+        stats.expanded += 1;
+        let gs = g[sid as usize];
+        succgen.applicable(task, &state, &mut applicable);
+        for &op in &applicable {
+            stats.generated += 1;
+            apply_into(&state, &task.operators[op as usize], &mut succ);
+            let (id, new) = registry.insert(&succ);
+            let ng = gs + 1;
+            if new {
+                parent.push(sid);
+                parent_op.push(op);
+                g.push(ng);
+                h.push(UNKNOWN);
+            } else if ng < g[id as usize] {
+                g[id as usize] = ng;
+                parent[id as usize] = sid;
+                parent_op[id as usize] = op;
+            } else {
+                continue;
+            }
+            if h[id as usize] == UNKNOWN {
+                stats.evaluated += 1;
+                h[id as usize] = heuristic.evaluate(&succ, None).unwrap_or(DEAD);
+            }
+            let hs = h[id as usize];
+            if hs == DEAD {
+                continue;
+            }
+            open.push(Reverse((ng.saturating_add(hs), hs, counter, id, ng)));
+            counter += 1;
+        }
+    }
+    stats.peak_states = registry.len() as u64;
+    stats.approx_bytes = bytes(&registry, 0, g.len()) as u64;
+    Outcome::Unsolvable(exhausted(registry.len()), stats)
+}

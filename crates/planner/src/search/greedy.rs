@@ -1,0 +1,194 @@
+//! Greedy best-first search with a dual queue (all successors / preferred successors),
+//! alternation and boosting on progress, lazy (deferred) or eager evaluation. With lazy
+//! evaluation, h_FF and boost 1000 this is Fast Downward's lama-first minus landmarks.
+
+use super::open::BucketQueue;
+use super::{exhausted, LimitGuard, Outcome, SearchLimits, SearchStats};
+use crate::heuristic::Heuristic;
+use crate::state::{apply_into, is_goal, pack, StateRegistry};
+use crate::succgen::SuccessorGenerator;
+use crate::task::{OpId, Task};
+
+const NONE: u32 = u32::MAX;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GreedyConfig {
+    /// Deferred evaluation: successors enter the open list with their parent's value.
+    pub lazy: bool,
+    /// Keep a second queue of preferred successors, alternating with the first.
+    pub preferred: bool,
+    /// Priority bonus of the preferred queue each time the best h improves.
+    pub boost: u32,
+}
+
+impl Default for GreedyConfig {
+    fn default() -> GreedyConfig {
+        GreedyConfig {
+            lazy: true,
+            preferred: true,
+            boost: 1000,
+        }
+    }
+}
+
+struct Queues {
+    lists: [BucketQueue<(u32, OpId)>; 2],
+    priority: [i64; 2],
+}
+
+impl Queues {
+    fn pop(&mut self) -> Option<(u32, OpId)> {
+        let choice = match (self.lists[0].is_empty(), self.lists[1].is_empty()) {
+            (true, true) => return None,
+            (false, true) => 0,
+            (true, false) => 1,
+            // Ties go to the first list, as in Fast Downward's alternation open list.
+            (false, false) => usize::from(self.priority[1] < self.priority[0]),
+        };
+        self.priority[choice] += 1;
+        self.lists[choice].pop().map(|(_, x)| x)
+    }
+}
+
+/// Runs greedy best-first search from the initial state of `task`.
+pub fn greedy(
+    task: &Task,
+    heuristic: &mut dyn Heuristic,
+    config: GreedyConfig,
+    limits: SearchLimits,
+) -> Outcome {
+    let succgen = SuccessorGenerator::new(task);
+    let mut registry = StateRegistry::new(task.num_facts());
+    let mut parent: Vec<u32> = Vec::new();
+    let mut parent_op: Vec<OpId> = Vec::new();
+    let mut queues = Queues {
+        lists: [BucketQueue::new(), BucketQueue::new()],
+        priority: [0, 0],
+    };
+    let mut stats = SearchStats::default();
+    let mut guard = LimitGuard::new(limits);
+    let mut applicable = Vec::new();
+    let mut preferred = Vec::new();
+    let mut is_preferred = vec![0u32; task.num_operators()];
+    let mut stamp = 0u32;
+    let mut succ = Vec::with_capacity(registry.words());
+    let mut best_h = u32::MAX;
+
+    let init = pack(&task.init, registry.words());
+    let (init_id, _) = registry.insert(&init);
+    parent.push(NONE);
+    parent_op.push(NONE);
+    // In eager mode, each state's own value; in lazy mode the next state to evaluate.
+    let mut pending: Option<u32> = Some(init_id);
+
+    let bytes = |registry: &StateRegistry, queues: &Queues, n: usize| {
+        registry.bytes() + n * 8 + queues.lists[0].bytes() + queues.lists[1].bytes()
+    };
+
+    loop {
+        if let Some(limit) = guard.check(|| bytes(&registry, &queues, parent.len())) {
+            stats.peak_states = registry.len() as u64;
+            stats.approx_bytes = bytes(&registry, &queues, parent.len()) as u64;
+            return Outcome::LimitReached(limit, stats);
+        }
+        // Next state to expand.
+        let (sid, h_known) = match pending.take() {
+            Some(s) => (s, None),
+            None => {
+                let Some((p, op)) = queues.pop() else {
+                    stats.peak_states = registry.len() as u64;
+                    stats.approx_bytes = bytes(&registry, &queues, parent.len()) as u64;
+                    return Outcome::Unsolvable(exhausted(registry.len()), stats);
+                };
+                if config.lazy {
+                    apply_into(registry.get(p), &task.operators[op as usize], &mut succ);
+                    let (id, new) = registry.insert(&succ);
+                    if !new {
+                        continue;
+                    }
+                    parent.push(p);
+                    parent_op.push(op);
+                    (id, None)
+                } else {
+                    // Eager entries carry the state itself (stored in `p`) with its value.
+                    (p, Some(op))
+                }
+            }
+        };
+        let state = registry.get(sid);
+        if is_goal(task, state) {
+            stats.peak_states = registry.len() as u64;
+            stats.approx_bytes = bytes(&registry, &queues, parent.len()) as u64;
+            return Outcome::Plan(extract(sid, &parent, &parent_op), stats);
+        }
+        // Evaluate (lazy: now; eager: this state's preferred operators are needed now too).
+        let want_pref = config.preferred;
+        stats.evaluated += u64::from(h_known.is_none());
+        let h = heuristic.evaluate(state, want_pref.then_some(&mut preferred));
+        let Some(h) = h else {
+            continue; // dead end
+        };
+        if h < best_h {
+            best_h = h;
+            if config.preferred {
+                queues.priority[1] -= i64::from(config.boost);
+            }
+        }
+        stats.expanded += 1;
+        stamp = stamp.wrapping_add(1);
+        if stamp == 0 {
+            is_preferred.fill(0);
+            stamp = 1;
+        }
+        if want_pref {
+            for &op in &preferred {
+                is_preferred[op as usize] = stamp;
+            }
+        }
+        succgen.applicable(task, state, &mut applicable);
+        if config.lazy {
+            for &op in &applicable {
+                stats.generated += 1;
+                queues.lists[0].push(h, (sid, op));
+                if want_pref && is_preferred[op as usize] == stamp {
+                    queues.lists[1].push(h, (sid, op));
+                }
+            }
+        } else {
+            let state = registry.get(sid).to_vec();
+            for &op in &applicable {
+                stats.generated += 1;
+                apply_into(&state, &task.operators[op as usize], &mut succ);
+                let (id, new) = registry.insert(&succ);
+                if !new {
+                    continue;
+                }
+                parent.push(sid);
+                parent_op.push(op);
+                stats.evaluated += 1;
+                let Some(hs) = heuristic.evaluate(&succ, None) else {
+                    continue;
+                };
+                if is_goal(task, &succ) {
+                    stats.peak_states = registry.len() as u64;
+                    stats.approx_bytes = bytes(&registry, &queues, parent.len()) as u64;
+                    return Outcome::Plan(extract(id, &parent, &parent_op), stats);
+                }
+                queues.lists[0].push(hs, (id, hs));
+                if want_pref && is_preferred[op as usize] == stamp {
+                    queues.lists[1].push(hs, (id, hs));
+                }
+            }
+        }
+    }
+}
+
+pub(crate) fn extract(mut sid: u32, parent: &[u32], parent_op: &[OpId]) -> Vec<OpId> {
+    let mut plan = Vec::new();
+    while parent[sid as usize] != NONE {
+        plan.push(parent_op[sid as usize]);
+        sid = parent[sid as usize];
+    }
+    plan.reverse();
+    plan
+}

@@ -1,0 +1,263 @@
+//! The top-level API: ground, search with a configuration chosen by name, post-process, and
+//! return the plan with statistics and phase timings.
+//!
+//! Timings use `std::time::Instant`; they are reported, never used in decisions.
+
+use std::time::{Duration, Instant};
+
+use pddl::{Domain, Problem};
+
+use crate::error::Error;
+use crate::ground::{ground, Explanation, Grounded};
+use crate::heuristic;
+// Provisional until plan.rs lands (helper H4 owns it); same shape as its `Plan`.
+use crate::postprocess;
+use crate::search::{self, GreedyConfig, Limit, Outcome, SearchLimits, SearchStats};
+use crate::task::{OpId, Task};
+use provisional::{Plan, PlanStep};
+
+/// Satisficing (default) or cost-optimal search.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Engine {
+    #[default]
+    Satisficing,
+    Optimal,
+}
+
+/// Options for `solve`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Options {
+    pub engine: Engine,
+    pub limits: SearchLimits,
+}
+
+/// Wall time of each phase the planner runs (parsing is the caller's).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Timings {
+    pub ground: Duration,
+    pub search: Duration,
+    pub postprocess: Duration,
+}
+
+impl Timings {
+    pub fn total(&self) -> Duration {
+        self.ground + self.search + self.postprocess
+    }
+}
+
+/// How a task ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Status {
+    /// A plan; its cost is its length (unit costs).
+    Solved(Plan),
+    /// Proven unsolvable, by relaxed reachability at grounding or by exhaustive search.
+    Unsolvable(Explanation),
+    LimitReached(Limit),
+}
+
+/// The result of `solve` / `Planner::solve`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Solution {
+    pub status: Status,
+    pub stats: SearchStats,
+    pub timings: Timings,
+    /// Grounded task size (0 when grounding already proved the task unsolvable).
+    pub num_facts: usize,
+    pub num_operators: usize,
+}
+
+impl Solution {
+    pub fn plan(&self) -> Option<&Plan> {
+        match &self.status {
+            Status::Solved(p) => Some(p),
+            _ => None,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SearchKind {
+    Greedy(GreedyConfig),
+    Astar,
+}
+
+/// A planner configuration: a search engine, a heuristic, post-processing.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Planner {
+    name: String,
+    search: SearchKind,
+    heuristic: &'static str,
+    postprocess: bool,
+}
+
+/// Configuration names accepted by `Planner::from_config`.
+pub const CONFIGS: &[&str] = &[
+    "lama-first",
+    "lazy-greedy-ff",
+    "eager-greedy-ff",
+    "gbfs-ff-nopref",
+    "astar-lmcut",
+    "astar-hmax",
+    "astar-blind",
+];
+
+impl Planner {
+    /// Builds a configuration by name (see `CONFIGS`). `lama-first` is the default satisficing
+    /// planner (lazy greedy h_FF with preferred operators and boosting, plan post-processing);
+    /// `astar-lmcut` the default optimal one.
+    pub fn from_config(name: &str) -> Result<Planner, Error> {
+        let greedy = |lazy, preferred| {
+            SearchKind::Greedy(GreedyConfig {
+                lazy,
+                preferred,
+                boost: 1000,
+            })
+        };
+        let (search, heuristic, postprocess) = match name {
+            "lama-first" | "default" => (greedy(true, true), "ff", true),
+            "lazy-greedy-ff" => (greedy(true, true), "ff", false),
+            "eager-greedy-ff" => (greedy(false, true), "ff", true),
+            "gbfs-ff-nopref" => (greedy(false, false), "ff", true),
+            "astar-lmcut" | "optimal" => (SearchKind::Astar, "lmcut", false),
+            "astar-hmax" => (SearchKind::Astar, "hmax", false),
+            "astar-blind" => (SearchKind::Astar, "blind", false),
+            _ => return Err(Error::UnknownConfig(name.to_string(), CONFIGS.join(", "))),
+        };
+        Ok(Planner {
+            name: name.to_string(),
+            search,
+            heuristic,
+            postprocess,
+        })
+    }
+
+    /// The configuration for an `Engine`.
+    pub fn for_engine(engine: Engine) -> Planner {
+        let name = match engine {
+            Engine::Satisficing => "lama-first",
+            Engine::Optimal => "astar-lmcut",
+        };
+        // Both names are in the table above.
+        Planner::from_config(name).unwrap_or_else(|_| unreachable!("built-in configuration"))
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Whether plans from this configuration are cost-optimal.
+    pub fn is_optimal(&self) -> bool {
+        matches!(self.search, SearchKind::Astar)
+    }
+
+    /// Searches a grounded task; plans are post-processed for satisficing configurations.
+    pub fn search(&self, task: &Task, limits: SearchLimits) -> Outcome {
+        match self.search_raw(task, limits) {
+            Outcome::Plan(plan, stats) if self.postprocess => {
+                Outcome::Plan(postprocess::improve(task, &plan), stats)
+            }
+            other => other,
+        }
+    }
+
+    /// Searches a grounded task without post-processing the plan.
+    pub fn search_raw(&self, task: &Task, limits: SearchLimits) -> Outcome {
+        let Some(mut h) = heuristic::by_name(self.heuristic, task) else {
+            unreachable!("configurations name built-in heuristics")
+        };
+        match self.search {
+            SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, limits),
+            SearchKind::Astar => search::astar(task, h.as_mut(), limits),
+        }
+    }
+
+    /// Grounds and solves; errors are bad input only.
+    pub fn solve(
+        &self,
+        domain: &Domain,
+        problem: &Problem,
+        limits: SearchLimits,
+    ) -> Result<Solution, Error> {
+        let t0 = Instant::now();
+        let grounded = ground(domain, problem)?;
+        let mut timings = Timings {
+            ground: t0.elapsed(),
+            ..Timings::default()
+        };
+        let task = match grounded {
+            Grounded::Task(task) => task,
+            Grounded::Unsolvable(explanation) => {
+                return Ok(Solution {
+                    status: Status::Unsolvable(explanation),
+                    stats: SearchStats::default(),
+                    timings,
+                    num_facts: 0,
+                    num_operators: 0,
+                })
+            }
+        };
+        let t1 = Instant::now();
+        let outcome = self.search_raw(&task, limits);
+        timings.search = t1.elapsed();
+        let (status, stats) = match outcome {
+            Outcome::Plan(ops, stats) => {
+                let t2 = Instant::now();
+                let ops = if self.postprocess {
+                    postprocess::improve(&task, &ops)
+                } else {
+                    ops
+                };
+                timings.postprocess = t2.elapsed();
+                (Status::Solved(to_plan(&task, &ops)), stats)
+            }
+            Outcome::Unsolvable(e, stats) => (Status::Unsolvable(e), stats),
+            Outcome::LimitReached(l, stats) => (Status::LimitReached(l), stats),
+        };
+        Ok(Solution {
+            status,
+            stats,
+            timings,
+            num_facts: task.num_facts(),
+            num_operators: task.num_operators(),
+        })
+    }
+}
+
+/// Grounds and solves `problem` with the default configuration of `options.engine`.
+pub fn solve(domain: &Domain, problem: &Problem, options: &Options) -> Result<Solution, Error> {
+    Planner::for_engine(options.engine).solve(domain, problem, options.limits)
+}
+
+/// Names a grounded plan as `(action arg …)` steps.
+pub fn to_plan(task: &Task, ops: &[OpId]) -> Plan {
+    let steps = ops
+        .iter()
+        .enumerate()
+        .map(|(i, &op)| {
+            let o = &task.operators[op as usize];
+            PlanStep {
+                action: task.action_names[o.action as usize].clone(),
+                args: o
+                    .args
+                    .iter()
+                    .map(|&a| task.object_names[a as usize].clone())
+                    .collect(),
+                line: i + 1,
+            }
+        })
+        .collect();
+    Plan { steps }
+}
+
+mod provisional {
+    #[derive(Debug, Clone, PartialEq, Eq)]
+    pub struct PlanStep {
+        pub action: String,
+        pub args: Vec<String>,
+        pub line: usize,
+    }
+    #[derive(Debug, Clone, PartialEq, Eq)]
+    pub struct Plan {
+        pub steps: Vec<PlanStep>,
+    }
+}

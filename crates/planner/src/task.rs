@@ -1,0 +1,116 @@
+//! The grounded task that search works on: dense fact and operator ids, STRIPS only.
+//!
+//! Negative preconditions and goals are compiled into complementary facts at grounding, so
+//! every consumer here sees plain STRIPS with unit costs. Names are kept only for output.
+
+use std::fmt::Write as _;
+
+/// Dense id of a grounded fact (an atom, or the complement of one).
+pub type FactId = u32;
+/// Dense id of a grounded operator.
+pub type OpId = u32;
+
+/// A grounded atom: predicate and object ids into the task's name tables.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Fact {
+    pub predicate: u32,
+    pub args: Vec<u32>,
+    /// True for the complement fact `(not (p …))` introduced for negative conditions.
+    pub negated: bool,
+}
+
+/// A grounded action: sorted, duplicate-free id lists; `add` and `del` are disjoint.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Operator {
+    /// Index into `Task::action_names`.
+    pub action: u32,
+    /// Object ids of the action's parameters, in declaration order.
+    pub args: Vec<u32>,
+    pub pre: Vec<FactId>,
+    pub add: Vec<FactId>,
+    pub del: Vec<FactId>,
+}
+
+/// A grounded STRIPS task with unit costs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Task {
+    pub predicate_names: Vec<String>,
+    pub object_names: Vec<String>,
+    pub action_names: Vec<String>,
+    pub facts: Vec<Fact>,
+    pub operators: Vec<Operator>,
+    /// Facts true initially, sorted.
+    pub init: Vec<FactId>,
+    /// Facts that must hold in a goal state, sorted.
+    pub goal: Vec<FactId>,
+}
+
+impl Task {
+    pub fn num_facts(&self) -> usize {
+        self.facts.len()
+    }
+
+    pub fn num_operators(&self) -> usize {
+        self.operators.len()
+    }
+
+    /// `(pred a b)`, or `(not (pred a b))` for a complement fact.
+    pub fn fact_name(&self, fact: FactId) -> String {
+        let f = &self.facts[fact as usize];
+        let mut s = String::new();
+        if f.negated {
+            s.push_str("(not ");
+        }
+        s.push('(');
+        s.push_str(&self.predicate_names[f.predicate as usize]);
+        for &a in &f.args {
+            s.push(' ');
+            s.push_str(&self.object_names[a as usize]);
+        }
+        s.push(')');
+        if f.negated {
+            s.push(')');
+        }
+        s
+    }
+
+    /// `(action a b)` as in IPC plan files.
+    pub fn operator_name(&self, op: OpId) -> String {
+        let o = &self.operators[op as usize];
+        let mut s = String::new();
+        let _ = write!(s, "({}", self.action_names[o.action as usize]);
+        for &a in &o.args {
+            s.push(' ');
+            s.push_str(&self.object_names[a as usize]);
+        }
+        s.push(')');
+        s
+    }
+
+    /// Whether `op` is applicable in the state given as a fact membership test.
+    pub fn applicable(&self, op: OpId, holds: impl Fn(FactId) -> bool) -> bool {
+        self.operators[op as usize].pre.iter().all(|&f| holds(f))
+    }
+
+    /// Replays `plan` from the initial state on sets of facts; returns whether every step
+    /// applies and the goal holds at the end. Used by post-processing and tests.
+    pub fn plan_reaches_goal(&self, plan: &[OpId]) -> bool {
+        let mut state = vec![false; self.facts.len()];
+        for &f in &self.init {
+            state[f as usize] = true;
+        }
+        for &op in plan {
+            let o = &self.operators[op as usize];
+            if !o.pre.iter().all(|&f| state[f as usize]) {
+                return false;
+            }
+            for &f in &o.del {
+                state[f as usize] = false;
+            }
+            for &f in &o.add {
+                state[f as usize] = true;
+            }
+        }
+        self.goal.iter().all(|&f| state[f as usize])
+    }
+}
