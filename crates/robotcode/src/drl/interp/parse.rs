@@ -826,13 +826,10 @@ fn check_call(call: &Call, defs: &BTreeMap<&str, &Def>, locals: &Locals) -> Resu
                 ("set_tool_digital_output" | "set_digital_output", 1) => {
                     format!("{} shorthand with one argument", call.name)
                 }
-                _ => {
-                    return Err(call.pos.syntax(format!(
-                        "{} takes {count} positional argument(s), {} given",
-                        call.name,
-                        call.args.len()
-                    )))
-                }
+                // Other arities may be valid DRL (`set_velx(v)`), but not the emitted subset.
+                (name, given) => format!(
+                    "{name} with {given} positional argument(s) (the subset passes {count})"
+                ),
             };
             return Err(call.pos.unsupported(shape));
         }

@@ -387,6 +387,14 @@ fn refused_constructs_are_named() {
             "2:5: unsupported call of the variable `a`",
         ),
         ("x = 1 # ok\ny = \"#\"", "2:5: unsupported string literal"),
+        (
+            "posx(1, 2)",
+            "1:1: unsupported posx with 2 positional argument(s) (the subset passes 6)",
+        ),
+        (
+            "set_velx(100)",
+            "1:1: unsupported set_velx with 1 positional argument(s)",
+        ),
     ];
     for (program, expected) in cases {
         let text = run_err(&format!("{program}\n"));
@@ -445,10 +453,6 @@ fn syntax_errors_are_located() {
         (
             "def f(a, b=None):\n    pass\nf(1, 2, 3)",
             "3:1: syntax error: `f` takes 1 to 2 argument(s), 3 given",
-        ),
-        (
-            "posx(1, 2)",
-            "1:1: syntax error: posx takes 6 positional argument(s), 2 given",
         ),
         ("wait(t=1)", "1:6: unsupported argument `t=` of wait"),
         (
