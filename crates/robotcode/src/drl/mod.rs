@@ -447,6 +447,30 @@ mod tests {
     }
 
     #[test]
+    fn skills_without_waypoints_still_run() {
+        let mut world = skill("a", &["g"], ProgramFrame::World);
+        world.waypoints.clear();
+        let mut framed = skill("b", &["g"], ProgramFrame::Param(0));
+        framed.waypoints.clear();
+        let calls = [
+            TaskCall {
+                skill: "a".into(),
+                args: vec![Pose::identity()],
+            },
+            TaskCall {
+                skill: "b".into(),
+                args: vec![Pose::identity()],
+            },
+        ];
+        let program = emit_task_program(&[world, framed], &calls, &DrlConfig::default()).unwrap();
+        assert!(program.contains("def a(g):\n    pass\n"), "{program}");
+        let mut recorder = crate::RecordingController::default();
+        let stats = interp::run(&program, &mut recorder).unwrap();
+        assert_eq!(stats.moves, 0);
+        assert_eq!(stats.function_calls, 2);
+    }
+
+    #[test]
     fn task_program_checks_calls() {
         let config = DrlConfig::default();
         let skills = [skill("pick", &["g", "c"], ProgramFrame::Param(1))];
