@@ -27,6 +27,22 @@ pub enum Validation {
     },
 }
 
+impl std::fmt::Display for Validation {
+    /// What `semskill validate` prints: `VALID (cost N)`, or `INVALID at step S (line L): …`
+    /// (`INVALID after the last step: goal atoms not reached: …` for the goal).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Validation::Valid { cost } => write!(f, "VALID (cost {cost})"),
+            Validation::Invalid {
+                line: 0, reason, ..
+            } => write!(f, "INVALID after the last step: {reason}"),
+            Validation::Invalid { step, line, reason } => {
+                write!(f, "INVALID at step {step} (line {line}): {reason}")
+            }
+        }
+    }
+}
+
 /// A plan that does not even name the task's actions and objects, or a task that is not
 /// well-formed (an action using an undeclared variable, a non-ground initial atom).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

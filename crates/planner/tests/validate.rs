@@ -56,7 +56,26 @@ const SOLUTION: &str = "(pick c a)
 
 #[test]
 fn a_correct_plan_is_valid_with_its_cost() {
-    assert_eq!(check(SOLUTION), Ok(Validation::Valid { cost: 6 }));
+    let verdict = check(SOLUTION);
+    assert_eq!(verdict, Ok(Validation::Valid { cost: 6 }));
+    assert_eq!(
+        verdict.map(|v| v.to_string()),
+        Ok("VALID (cost 6)".to_string())
+    );
+}
+
+#[test]
+fn verdicts_print_for_the_command_line() {
+    let at_step = check("(pick c a)\n(pick b floor)\n").map(|v| v.to_string());
+    assert_eq!(
+        at_step,
+        Ok("INVALID at step 2 (line 2): precondition (handempty) does not hold".to_string())
+    );
+    let at_goal = check("").map(|v| v.to_string());
+    assert_eq!(
+        at_goal,
+        Ok("INVALID after the last step: goal atoms not reached: (on a b) (on b c)".to_string())
+    );
 }
 
 #[test]
