@@ -1302,6 +1302,16 @@ fn explain_atom(
                                 norm.predicate_names[p.pred as usize]
                             )
                         }
+                        _ if !norm
+                            .schemas
+                            .iter()
+                            .any(|s| s.add.iter().any(|e| e.pred == p.pred)) =>
+                        {
+                            format!(
+                                " (no action adds `{}`)",
+                                norm.predicate_names[p.pred as usize]
+                            )
+                        }
                         _ => String::new(),
                     };
                     why.push(format!(

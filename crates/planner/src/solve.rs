@@ -10,11 +10,10 @@ use pddl::{Domain, Problem};
 use crate::error::Error;
 use crate::ground::{ground, Explanation, Grounded};
 use crate::heuristic;
-// Provisional until plan.rs lands (helper H4 owns it); same shape as its `Plan`.
+use crate::plan::{Plan, PlanStep};
 use crate::postprocess;
 use crate::search::{self, GreedyConfig, Limit, Outcome, SearchLimits, SearchStats};
 use crate::task::{OpId, Task};
-use provisional::{Plan, PlanStep};
 
 /// Satisficing (default) or cost-optimal search.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -232,8 +231,7 @@ pub fn solve(domain: &Domain, problem: &Problem, options: &Options) -> Result<So
 pub fn to_plan(task: &Task, ops: &[OpId]) -> Plan {
     let steps = ops
         .iter()
-        .enumerate()
-        .map(|(i, &op)| {
+        .map(|&op| {
             let o = &task.operators[op as usize];
             PlanStep {
                 action: task.action_names[o.action as usize].clone(),
@@ -242,22 +240,10 @@ pub fn to_plan(task: &Task, ops: &[OpId]) -> Plan {
                     .iter()
                     .map(|&a| task.object_names[a as usize].clone())
                     .collect(),
-                line: i + 1,
+                // Not read from a file.
+                line: 0,
             }
         })
         .collect();
     Plan { steps }
-}
-
-mod provisional {
-    #[derive(Debug, Clone, PartialEq, Eq)]
-    pub struct PlanStep {
-        pub action: String,
-        pub args: Vec<String>,
-        pub line: usize,
-    }
-    #[derive(Debug, Clone, PartialEq, Eq)]
-    pub struct Plan {
-        pub steps: Vec<PlanStep>,
-    }
 }

@@ -80,7 +80,8 @@ impl LimitGuard {
         LimitGuard {
             limits,
             start: limits.time_limit.map(|_| Instant::now()),
-            calls: 0,
+            // The first call checks, so that a limit already exceeded stops search at once.
+            calls: 255,
         }
     }
 

@@ -1,0 +1,575 @@
+//! Test support: fixtures, a brute-force lifted oracle, a lifted plan replay, random tasks.
+//!
+//! The oracle and replay work on the PDDL AST directly (not on the grounded task), so they
+//! check grounding as well as search.
+
+#![allow(dead_code)]
+
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+
+use pddl::{Action, Atom, Domain, Literal, PredicateDecl, Problem, Term, Type, Typed};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+pub type GroundAtom = (String, Vec<String>);
+pub type State = BTreeSet<GroundAtom>;
+
+pub fn fixture(name: &str) -> String {
+    let path = format!("{}/tests/fixtures/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+/// Parses `NAME-domain.pddl` and `NAME-problem.pddl` from the fixtures.
+pub fn load(name: &str) -> (Domain, Problem) {
+    let d = fixture(&format!("{name}-domain.pddl"));
+    let p = fixture(&format!("{name}-problem.pddl"));
+    let domain = pddl::parse_domain(&d, "domain").expect("fixture domain parses");
+    let problem = pddl::parse_problem(&p, "problem").expect("fixture problem parses");
+    (domain, problem)
+}
+
+/// Objects (constants and problem objects) with the set of types each belongs to.
+pub fn object_types(domain: &Domain, problem: &Problem) -> BTreeMap<String, BTreeSet<String>> {
+    let mut parents: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    for t in &domain.types {
+        let ps = match &t.ty {
+            Type::Name(n) => vec![n.clone()],
+            Type::Either(ns) => ns.clone(),
+        };
+        parents.entry(t.name.clone()).or_default().extend(ps);
+    }
+    let closure = |t: &str| {
+        let mut out = BTreeSet::new();
+        let mut stack = vec![t.to_string(), "object".to_string()];
+        while let Some(x) = stack.pop() {
+            if out.insert(x.clone()) {
+                stack.extend(parents.get(&x).cloned().unwrap_or_default());
+            }
+        }
+        out
+    };
+    let mut objects: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for o in domain.constants.iter().chain(&problem.objects) {
+        let entry = objects.entry(o.name.clone()).or_default();
+        let names = match &o.ty {
+            Type::Name(n) => vec![n.clone()],
+            Type::Either(ns) => ns.clone(),
+        };
+        for n in names {
+            entry.extend(closure(&n));
+        }
+        entry.insert("object".into());
+    }
+    objects
+}
+
+fn allowed(objects: &BTreeMap<String, BTreeSet<String>>, ty: &Type) -> Vec<String> {
+    let wanted: Vec<&str> = match ty {
+        Type::Name(n) => vec![n.as_str()],
+        Type::Either(ns) => ns.iter().map(String::as_str).collect(),
+    };
+    objects
+        .iter()
+        .filter(|(_, ts)| wanted.iter().any(|w| ts.contains(*w)))
+        .map(|(o, _)| o.clone())
+        .collect()
+}
+
+fn ground_atom(atom: &Atom, binding: &BTreeMap<&str, &str>) -> GroundAtom {
+    let args = atom
+        .args
+        .iter()
+        .map(|t| match t {
+            Term::Var(v) => binding[v.as_str()].to_string(),
+            Term::Name(n) => n.clone(),
+        })
+        .collect();
+    (atom.predicate.clone(), args)
+}
+
+fn holds(state: &State, lit: &Literal, binding: &BTreeMap<&str, &str>) -> bool {
+    let g = ground_atom(&lit.atom, binding);
+    let truth = if g.0 == "=" {
+        g.1[0] == g.1[1]
+    } else {
+        state.contains(&g)
+    };
+    truth == lit.positive
+}
+
+fn apply(state: &State, action: &Action, binding: &BTreeMap<&str, &str>) -> State {
+    let mut next = state.clone();
+    for l in action.effect.iter().filter(|l| !l.positive) {
+        next.remove(&ground_atom(&l.atom, binding));
+    }
+    for l in action.effect.iter().filter(|l| l.positive) {
+        next.insert(ground_atom(&l.atom, binding));
+    }
+    next
+}
+
+pub fn initial_state(problem: &Problem) -> State {
+    problem
+        .init
+        .iter()
+        .map(|a| ground_atom(a, &BTreeMap::new()))
+        .collect()
+}
+
+pub fn is_goal(problem: &Problem, state: &State) -> bool {
+    problem
+        .goal
+        .iter()
+        .all(|l| holds(state, l, &BTreeMap::new()))
+}
+
+/// Every applicable ground action in `state`: (action name, args, successor).
+pub fn successors(
+    domain: &Domain,
+    objects: &BTreeMap<String, BTreeSet<String>>,
+    state: &State,
+) -> Vec<(String, Vec<String>, State)> {
+    let mut out = Vec::new();
+    for action in &domain.actions {
+        let domains: Vec<Vec<String>> = action
+            .params
+            .iter()
+            .map(|p| allowed(objects, &p.ty))
+            .collect();
+        let mut idx = vec![0usize; domains.len()];
+        if domains.iter().any(Vec::is_empty) {
+            continue;
+        }
+        loop {
+            let args: Vec<String> = idx
+                .iter()
+                .zip(&domains)
+                .map(|(&i, d)| d[i].clone())
+                .collect();
+            let binding: BTreeMap<&str, &str> = action
+                .params
+                .iter()
+                .zip(&args)
+                .map(|(p, a)| (p.name.as_str(), a.as_str()))
+                .collect();
+            if action
+                .precondition
+                .iter()
+                .all(|l| holds(state, l, &binding))
+            {
+                out.push((
+                    action.name.clone(),
+                    args.clone(),
+                    apply(state, action, &binding),
+                ));
+            }
+            // Next assignment (odometer).
+            let mut k = 0;
+            loop {
+                if k == idx.len() {
+                    break;
+                }
+                idx[k] += 1;
+                if idx[k] < domains[k].len() {
+                    break;
+                }
+                idx[k] = 0;
+                k += 1;
+            }
+            if k == idx.len() {
+                break;
+            }
+        }
+    }
+    out
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Oracle {
+    /// Length of a shortest plan.
+    Solvable(usize),
+    Unsolvable,
+    /// More than the state budget: no verdict.
+    TooBig,
+}
+
+/// Breadth-first search over the explicit lifted state space.
+pub fn lifted_bfs(domain: &Domain, problem: &Problem, max_states: usize) -> Oracle {
+    let objects = object_types(domain, problem);
+    let init = initial_state(problem);
+    let mut dist: BTreeMap<State, usize> = BTreeMap::new();
+    let mut queue = VecDeque::new();
+    dist.insert(init.clone(), 0);
+    queue.push_back(init);
+    while let Some(s) = queue.pop_front() {
+        let d = dist[&s];
+        if is_goal(problem, &s) {
+            return Oracle::Solvable(d);
+        }
+        for (_, _, next) in successors(domain, &objects, &s) {
+            if !dist.contains_key(&next) {
+                if dist.len() >= max_states {
+                    return Oracle::TooBig;
+                }
+                dist.insert(next.clone(), d + 1);
+                queue.push_back(next);
+            }
+        }
+    }
+    Oracle::Unsolvable
+}
+
+/// Checks a planner plan with the crate's validator and with this file's own replay.
+pub fn check_plan(
+    domain: &Domain,
+    problem: &Problem,
+    plan: &planner::plan::Plan,
+) -> Result<(), String> {
+    match planner::validate::validate(domain, problem, plan) {
+        Ok(planner::validate::Validation::Valid { cost }) if cost == plan.steps.len() => {}
+        other => return Err(format!("validator: {other:?}")),
+    }
+    let steps: Vec<(String, Vec<String>)> = plan
+        .steps
+        .iter()
+        .map(|s| (s.action.clone(), s.args.clone()))
+        .collect();
+    replay(domain, problem, &steps)
+}
+
+/// Replays a plan on the lifted task: each step must name an action, well-typed objects and
+/// hold its preconditions; the goal must hold at the end.
+pub fn replay(
+    domain: &Domain,
+    problem: &Problem,
+    plan: &[(String, Vec<String>)],
+) -> Result<(), String> {
+    let objects = object_types(domain, problem);
+    let mut state = initial_state(problem);
+    for (i, (name, args)) in plan.iter().enumerate() {
+        let action = domain
+            .actions
+            .iter()
+            .find(|a| &a.name == name)
+            .ok_or_else(|| format!("step {}: unknown action {name}", i + 1))?;
+        if action.params.len() != args.len() {
+            return Err(format!("step {}: wrong arity", i + 1));
+        }
+        for (p, a) in action.params.iter().zip(args) {
+            if !allowed(&objects, &p.ty).contains(a) {
+                return Err(format!("step {}: {a} is not a valid ?{}", i + 1, p.name));
+            }
+        }
+        let binding: BTreeMap<&str, &str> = action
+            .params
+            .iter()
+            .zip(args)
+            .map(|(p, a)| (p.name.as_str(), a.as_str()))
+            .collect();
+        if let Some(l) = action
+            .precondition
+            .iter()
+            .find(|l| !holds(&state, l, &binding))
+        {
+            return Err(format!(
+                "step {} ({name} {args:?}): precondition {l:?} fails",
+                i + 1
+            ));
+        }
+        state = apply(&state, action, &binding);
+    }
+    if is_goal(problem, &state) {
+        Ok(())
+    } else {
+        Err("goal not reached".into())
+    }
+}
+
+/// Steps of a planner plan as (action, args).
+#[macro_export]
+macro_rules! plan_steps {
+    ($plan:expr) => {
+        $plan
+            .steps
+            .iter()
+            .map(|s| (s.action.clone(), s.args.clone()))
+            .collect::<Vec<(String, Vec<String>)>>()
+    };
+}
+
+// ---------------------------------------------------------------------------------------------
+// Random small STRIPS tasks
+
+fn typed(name: &str, ty: &str) -> Typed {
+    Typed {
+        name: name.into(),
+        ty: Type::Name(ty.into()),
+    }
+}
+
+/// A random small task: 2–4 objects, up to 3 predicates of arity ≤ 2, 1–4 actions with up to
+/// 2 parameters, typing with a small hierarchy and `either`, negative preconditions, equality,
+/// one constant sometimes, random initial state and goal.
+pub fn random_task(seed: u64) -> (Domain, Problem) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let typed_domain = rng.random_bool(0.5);
+    // Types: a, b - a, c.
+    let types = if typed_domain {
+        vec![typed("a", "object"), typed("b", "a"), typed("c", "object")]
+    } else {
+        Vec::new()
+    };
+    let type_names = ["object", "a", "b", "c"];
+    let pick_type = |rng: &mut ChaCha8Rng| -> Type {
+        if !typed_domain {
+            return Type::object();
+        }
+        match rng.random_range(0..5) {
+            0 => Type::Either(vec!["b".into(), "c".into()]),
+            i => Type::Name(type_names[i - 1].into()),
+        }
+    };
+    let constants = if rng.random_bool(0.3) {
+        vec![Typed {
+            name: "k".into(),
+            ty: if typed_domain {
+                Type::Name("b".into())
+            } else {
+                Type::object()
+            },
+        }]
+    } else {
+        Vec::new()
+    };
+    let num_preds = rng.random_range(1..=3);
+    let predicates: Vec<PredicateDecl> = (0..num_preds)
+        .map(|i| PredicateDecl {
+            name: format!("p{i}"),
+            params: (0..rng.random_range(0..=2))
+                .map(|j| typed(&format!("x{j}"), "object"))
+                .collect(),
+        })
+        .collect();
+    // An atom over the action's variables and the constants; `None` when the chosen predicate
+    // needs arguments and there is nothing to fill them with.
+    let random_atom = |rng: &mut ChaCha8Rng, vars: &[String], consts: &[String]| -> Option<Atom> {
+        let p = &predicates[rng.random_range(0..predicates.len())];
+        if !p.params.is_empty() && vars.is_empty() && consts.is_empty() {
+            return None;
+        }
+        let args = p
+            .params
+            .iter()
+            .map(|_| {
+                if !consts.is_empty() && (vars.is_empty() || rng.random_bool(0.15)) {
+                    Term::Name(consts[rng.random_range(0..consts.len())].clone())
+                } else {
+                    Term::Var(vars[rng.random_range(0..vars.len())].clone())
+                }
+            })
+            .collect();
+        Some(Atom {
+            predicate: p.name.clone(),
+            args,
+        })
+    };
+    let const_names: Vec<String> = constants.iter().map(|c| c.name.clone()).collect();
+    let num_objects = rng.random_range(2..=4);
+    let object_names: Vec<String> = (0..num_objects).map(|i| format!("o{i}")).collect();
+    let mut actions = Vec::new();
+    for i in 0..rng.random_range(2..=5) {
+        let params: Vec<Typed> = (0..rng.random_range(0..=2))
+            .map(|j| Typed {
+                name: format!("v{j}"),
+                ty: pick_type(&mut rng),
+            })
+            .collect();
+        let vars: Vec<String> = params.iter().map(|p| p.name.clone()).collect();
+        let consts = const_names.clone();
+        let mut precondition = Vec::new();
+        for _ in 0..rng.random_range(1..=3) {
+            let positive = rng.random_bool(0.75);
+            if let Some(atom) = random_atom(&mut rng, &vars, &consts) {
+                precondition.push(Literal { positive, atom });
+            }
+        }
+        if vars.len() == 2 && rng.random_bool(0.3) {
+            precondition.push(Literal {
+                positive: rng.random_bool(0.3),
+                atom: Atom {
+                    predicate: "=".into(),
+                    args: vec![Term::Var("v0".into()), Term::Var("v1".into())],
+                },
+            });
+        }
+        let mut effect = Vec::new();
+        for _ in 0..rng.random_range(1..=3) {
+            let positive = rng.random_bool(0.6);
+            if let Some(atom) = random_atom(&mut rng, &vars, &consts) {
+                effect.push(Literal { positive, atom });
+            }
+        }
+        actions.push(Action {
+            name: format!("act{i}"),
+            params,
+            precondition,
+            effect,
+        });
+    }
+    let objects: Vec<Typed> = object_names
+        .iter()
+        .map(|o| Typed {
+            name: o.clone(),
+            ty: if typed_domain {
+                Type::Name(["a", "b", "c"][rng.random_range(0..3)].into())
+            } else {
+                Type::object()
+            },
+        })
+        .collect();
+    let all_objects: Vec<String> = const_names
+        .iter()
+        .cloned()
+        .chain(object_names.clone())
+        .collect();
+    let random_ground = |rng: &mut ChaCha8Rng| -> Atom {
+        let p = &predicates[rng.random_range(0..predicates.len())];
+        Atom {
+            predicate: p.name.clone(),
+            args: p
+                .params
+                .iter()
+                .map(|_| Term::Name(all_objects[rng.random_range(0..all_objects.len())].clone()))
+                .collect(),
+        }
+    };
+    let mut init = Vec::new();
+    for _ in 0..rng.random_range(0..=5) {
+        let a = random_ground(&mut rng);
+        if !init.contains(&a) {
+            init.push(a);
+        }
+    }
+    let mut goal = Vec::new();
+    // Goal atoms mostly not true initially, so that plans have some length.
+    for _ in 0..rng.random_range(1..=3) {
+        let positive = rng.random_bool(0.8);
+        let atom = random_ground(&mut rng);
+        if positive != init.contains(&atom) || rng.random_bool(0.2) {
+            goal.push(Literal { positive, atom });
+        }
+    }
+    if goal.is_empty() {
+        goal.push(Literal {
+            positive: true,
+            atom: random_ground(&mut rng),
+        });
+    }
+    let mut requirements = vec![
+        "strips".to_string(),
+        "negative-preconditions".into(),
+        "equality".into(),
+    ];
+    if typed_domain {
+        requirements.push("typing".into());
+    }
+    let mut domain = Domain {
+        name: "random".into(),
+        requirements,
+        types,
+        constants,
+        predicates,
+        actions,
+    };
+    let mut problem = Problem {
+        name: format!("random-{seed}"),
+        domain: "random".into(),
+        requirements: Vec::new(),
+        objects,
+        init,
+        goal,
+    };
+    // Most tasks take their goal from a random walk, so that plans are longer than one step;
+    // the rest keep the random goal (often unsolvable).
+    if rng.random_bool(0.75) {
+        let objects = object_types(&domain, &problem);
+        let start = initial_state(&problem);
+        let mut state = start.clone();
+        for _ in 0..rng.random_range(3..=10) {
+            let mut succ = successors(&domain, &objects, &state);
+            if succ.is_empty() {
+                break;
+            }
+            let k = rng.random_range(0..succ.len());
+            state = succ.swap_remove(k).2;
+        }
+        let mut gained: Vec<&GroundAtom> = state.difference(&start).collect();
+        let lost: Vec<&GroundAtom> = start.difference(&state).collect();
+        let mut goal = Vec::new();
+        while goal.len() < 3 && !gained.is_empty() {
+            let (p, args) = gained.swap_remove(rng.random_range(0..gained.len()));
+            goal.push(Literal {
+                positive: true,
+                atom: Atom {
+                    predicate: p.clone(),
+                    args: args.iter().map(|a| Term::Name(a.clone())).collect(),
+                },
+            });
+        }
+        if let Some((p, args)) = lost.first() {
+            if rng.random_bool(0.5) {
+                goal.push(Literal {
+                    positive: false,
+                    atom: Atom {
+                        predicate: p.clone(),
+                        args: args.iter().map(|a| Term::Name(a.clone())).collect(),
+                    },
+                });
+            }
+        }
+        if !goal.is_empty() {
+            problem.goal = goal;
+        }
+    }
+    domain.name = "random".into();
+    (domain, problem)
+}
+
+/// The same task with every problem object renamed and the object list reversed.
+pub fn rename_objects(domain: &Domain, problem: &Problem) -> (Domain, Problem) {
+    let rename = |n: &str| -> String {
+        if problem.objects.iter().any(|o| o.name == n) {
+            format!("zz_{n}_renamed")
+        } else {
+            n.to_string()
+        }
+    };
+    let term = |t: &Term| match t {
+        Term::Name(n) => Term::Name(rename(n)),
+        v => v.clone(),
+    };
+    let atom = |a: &Atom| Atom {
+        predicate: a.predicate.clone(),
+        args: a.args.iter().map(term).collect(),
+    };
+    let mut p = problem.clone();
+    p.objects = problem
+        .objects
+        .iter()
+        .rev()
+        .map(|o| Typed {
+            name: rename(&o.name),
+            ty: o.ty.clone(),
+        })
+        .collect();
+    p.init = problem.init.iter().rev().map(atom).collect();
+    p.goal = problem
+        .goal
+        .iter()
+        .map(|l| Literal {
+            positive: l.positive,
+            atom: atom(&l.atom),
+        })
+        .collect();
+    (domain.clone(), p)
+}

@@ -1,0 +1,86 @@
+//! Brute-force oracle: breadth-first search over the explicit lifted state space agrees with
+//! the planner on solvability (every configuration) and on plan cost (optimal ones).
+
+mod common;
+
+use common::{check_plan, lifted_bfs, random_task, Oracle};
+use planner::{Planner, SearchLimits, Status};
+use proptest::prelude::*;
+
+const MAX_STATES: usize = 4000;
+
+fn check(seed: u64) -> Result<(), TestCaseError> {
+    let (domain, problem) = random_task(seed);
+    let oracle = lifted_bfs(&domain, &problem, MAX_STATES);
+    if oracle == Oracle::TooBig {
+        return Ok(());
+    }
+    for config in planner::solve::CONFIGS {
+        let planner = Planner::from_config(config).expect("known config");
+        let solution = planner
+            .solve(&domain, &problem, SearchLimits::default())
+            .map_err(|e| TestCaseError::fail(format!("seed {seed} {config}: error {e}")))?;
+        match (&solution.status, oracle) {
+            (Status::Solved(plan), Oracle::Solvable(n)) => {
+                let s = plan_steps!(plan);
+                check_plan(&domain, &problem, plan).map_err(|e| {
+                    TestCaseError::fail(format!("seed {seed} {config}: invalid plan: {e}"))
+                })?;
+                if planner.is_optimal() {
+                    prop_assert_eq!(s.len(), n, "seed {} {}: not optimal", seed, config);
+                } else {
+                    prop_assert!(s.len() >= n, "seed {} {}: shorter than optimal", seed, config);
+                }
+            }
+            (Status::Unsolvable(_), Oracle::Unsolvable) => {}
+            (status, oracle) => {
+                return Err(TestCaseError::fail(format!(
+                    "seed {seed} {config}: planner {status:?}, oracle {oracle:?}\n{domain:#?}\n{problem:#?}"
+                )))
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(400))]
+    #[test]
+    fn planner_agrees_with_breadth_first_oracle(seed in any::<u64>()) {
+        check(seed)?;
+    }
+}
+
+/// The generator must produce a healthy mix, or the property above proves little.
+#[test]
+fn random_tasks_cover_solvable_and_unsolvable_cases() {
+    let mut solvable = 0;
+    let mut unsolvable = 0;
+    let mut long = 0;
+    let mut lengths = std::collections::BTreeMap::new();
+    for seed in 0..300 {
+        let (d, p) = random_task(seed);
+        match lifted_bfs(&d, &p, MAX_STATES) {
+            Oracle::Solvable(n) => {
+                solvable += 1;
+                *lengths.entry(n).or_insert(0) += 1;
+                if n >= 2 {
+                    long += 1;
+                }
+            }
+            Oracle::Unsolvable => unsolvable += 1,
+            Oracle::TooBig => {}
+        }
+    }
+    eprintln!("solvable {solvable} unsolvable {unsolvable} lengths {lengths:?}");
+    assert!(solvable >= 50, "solvable {solvable}");
+    assert!(unsolvable >= 30, "unsolvable {unsolvable}");
+    assert!(long >= 20, "plans of length ≥ 2: {long}");
+}
+
+#[test]
+fn fixed_seeds_agree() {
+    for seed in 0..200 {
+        check(seed).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
