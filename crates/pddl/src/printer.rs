@@ -205,3 +205,121 @@ impl Display for Literal {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn typed(name: &str, ty: &str) -> Typed {
+        Typed {
+            name: name.to_string(),
+            ty: Type::Name(ty.to_string()),
+        }
+    }
+
+    fn lit(positive: bool, predicate: &str, args: &[&str]) -> Literal {
+        let args = args
+            .iter()
+            .map(|a| match a.strip_prefix('?') {
+                Some(v) => Term::Var(v.to_string()),
+                None => Term::Name(a.to_string()),
+            })
+            .collect();
+        Literal {
+            positive,
+            atom: Atom {
+                predicate: predicate.to_string(),
+                args,
+            },
+        }
+    }
+
+    #[test]
+    fn domain_layout_groups_types_and_indents_conjunctions() {
+        let domain = Domain {
+            name: "Cell".to_string(),
+            requirements: vec!["strips".to_string(), "typing".to_string()],
+            types: vec![
+                typed("cube", "thing"),
+                typed("spot", "thing"),
+                typed("thing", "object"),
+            ],
+            constants: vec![typed("table", "spot")],
+            predicates: vec![
+                PredicateDecl {
+                    name: "on".to_string(),
+                    params: vec![
+                        typed("x", "cube"),
+                        Typed {
+                            name: "y".to_string(),
+                            ty: Type::Either(vec!["cube".to_string(), "spot".to_string()]),
+                        },
+                    ],
+                },
+                PredicateDecl {
+                    name: "free".to_string(),
+                    params: vec![],
+                },
+            ],
+            actions: vec![Action {
+                name: "pick".to_string(),
+                // An `object` group in the middle must keep its type; a trailing one is bare.
+                params: vec![
+                    typed("x", "cube"),
+                    typed("o", "object"),
+                    typed("y", "cube"),
+                    typed("z", "object"),
+                ],
+                precondition: vec![lit(true, "free", &[]), lit(false, "=", &["?x", "?y"])],
+                effect: vec![lit(false, "free", &[]), lit(true, "on", &["?x", "table"])],
+            }],
+        };
+        let expected = "\
+(define (domain cell)
+  (:requirements :strips :typing)
+  (:types cube spot - thing thing - object)
+  (:constants table - spot)
+  (:predicates
+    (on ?x - cube ?y - (either cube spot))
+    (free))
+
+  (:action pick
+    :parameters (?x - cube ?o - object ?y - cube ?z)
+    :precondition (and
+      (free)
+      (not (= ?x ?y)))
+    :effect (and
+      (not (free))
+      (on ?x table)))
+)
+";
+        assert_eq!(print_domain(&domain), expected);
+    }
+
+    #[test]
+    fn problem_layout_lists_init_and_goal() {
+        let problem = Problem {
+            name: "p1".to_string(),
+            domain: "cell".to_string(),
+            requirements: vec![],
+            objects: vec![typed("a", "cube"), typed("b", "cube"), typed("s", "spot")],
+            init: vec![
+                lit(true, "free", &[]).atom,
+                lit(true, "on", &["a", "s"]).atom,
+            ],
+            goal: vec![lit(true, "on", &["b", "a"])],
+        };
+        let expected = "\
+(define (problem p1)
+  (:domain cell)
+  (:objects a b - cube s - spot)
+  (:init
+    (free)
+    (on a s))
+  (:goal (and
+    (on b a)))
+)
+";
+        assert_eq!(print_problem(&problem), expected);
+    }
+}
