@@ -836,6 +836,69 @@ mod tests {
     }
 
     #[test]
+    fn equivalence_is_up_to_renaming_within_a_class() {
+        let v = Vocabulary::table3();
+        let base = learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &v).expect("pick");
+        // Rename x <-> a fresh name everywhere: still the same skill.
+        let mut renamed = base.clone();
+        let swap = |n: &mut String| {
+            if n == "x" {
+                *n = "q".into();
+            }
+        };
+        renamed
+            .parameters
+            .iter_mut()
+            .for_each(|p| swap(&mut p.name));
+        for a in renamed
+            .precondition
+            .iter_mut()
+            .chain(&mut renamed.add)
+            .chain(&mut renamed.delete)
+        {
+            a.args.iter_mut().for_each(swap);
+        }
+        assert!(equivalent(&base, &renamed) && equivalent(&renamed, &base));
+        // A different class for x is a different skill.
+        let mut other_class = base.clone();
+        other_class.parameters[1].class = "cylinder".into();
+        assert!(!equivalent(&base, &other_class));
+        // Swapping the arguments of one atom is a different skill (g and x differ in kind).
+        let mut flipped = base.clone();
+        if let Some(a) = flipped.add.iter_mut().find(|a| a.args.len() == 2) {
+            a.args.reverse();
+        }
+        assert!(!equivalent(&base, &flipped));
+        // Two same-class parameters whose roles are exchanged: equivalent by the swap y <-> z.
+        let p = |name: &str| Parameter {
+            name: name.into(),
+            kind: NodeKind::Object,
+            class: "cube".into(),
+            bound_to: name.into(),
+        };
+        let on = |a: &str, b: &str| LiftedAtom {
+            predicate: "is_stacked_on".into(),
+            args: vec![a.into(), b.into()],
+        };
+        let clear = |a: &str| LiftedAtom {
+            predicate: "is_clear_from_top".into(),
+            args: vec![a.into()],
+        };
+        let mut a = base.clone();
+        a.parameters = vec![p("y"), p("z")];
+        a.precondition = vec![on("y", "z"), clear("y")];
+        a.add = vec![clear("z")];
+        a.delete = vec![on("y", "z")];
+        let mut b = a.clone();
+        b.precondition = vec![on("z", "y"), clear("z")];
+        b.add = vec![clear("y")];
+        b.delete = vec![on("z", "y")];
+        assert!(equivalent(&a, &b));
+        b.add = vec![clear("z")];
+        assert!(!equivalent(&a, &b));
+    }
+
+    #[test]
     fn bad_libraries_are_refused_with_a_reason() {
         let v = Vocabulary::table3();
         let mut lib = Library::new();

@@ -262,7 +262,7 @@ mod tests {
 
     #[test]
     fn cuts_start_to_stop_with_waypoints_and_lazy_snapshots() {
-        let frames = vec![
+        let frames = [
             frame(0.0, None, false),
             frame(1.0, Some(Event::Start), false),
             frame(2.0, Some(Event::Waypoint), false),
