@@ -130,7 +130,9 @@ impl NetworkConfig {
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, Error> {
         let config: NetworkConfig = toml::from_str(text).map_err(|e| {
             let line = e.span().map(|span| line_of_offset(text, span.start));
-            let field = line.and_then(|l| field_on_line(text, l)).unwrap_or_default();
+            let field = line
+                .and_then(|l| field_on_line(text, l))
+                .unwrap_or_default();
             Error::Config {
                 source_name: source_name.to_string(),
                 line,
@@ -162,7 +164,10 @@ impl NetworkConfig {
             return Err((
                 "filter",
                 "window",
-                format!("must be between 1 and {MAX_FILTER_WINDOW}, got {}", f.window),
+                format!(
+                    "must be between 1 and {MAX_FILTER_WINDOW}, got {}",
+                    f.window
+                ),
             ));
         }
         distance("filter", "reset_jump_m", f.reset_jump_m)?;
@@ -174,27 +179,57 @@ impl NetworkConfig {
         const OCC: &str = "is_occupying_spot";
         non_negative_distance(OCC, "height_enter_m", o.height_enter_m)?;
         non_negative_distance(OCC, "height_leave_m", o.height_leave_m)?;
-        looser_above(OCC, "height_leave_m", o.height_leave_m, "height_enter_m", o.height_enter_m)?;
+        looser_above(
+            OCC,
+            "height_leave_m",
+            o.height_leave_m,
+            "height_enter_m",
+            o.height_enter_m,
+        )?;
         distance(OCC, "inside_enter_m", o.inside_enter_m)?;
         distance(OCC, "inside_leave_m", o.inside_leave_m)?;
-        looser_below(OCC, "inside_leave_m", o.inside_leave_m, "inside_enter_m", o.inside_enter_m)?;
+        looser_below(
+            OCC,
+            "inside_leave_m",
+            o.inside_leave_m,
+            "inside_enter_m",
+            o.inside_enter_m,
+        )?;
         dwell(OCC, o.dwell_s)?;
 
         let s = &self.is_stacked_on;
         const STK: &str = "is_stacked_on";
         non_negative_distance(STK, "height_enter_m", s.height_enter_m)?;
         non_negative_distance(STK, "height_leave_m", s.height_leave_m)?;
-        looser_above(STK, "height_leave_m", s.height_leave_m, "height_enter_m", s.height_enter_m)?;
+        looser_above(
+            STK,
+            "height_leave_m",
+            s.height_leave_m,
+            "height_enter_m",
+            s.height_enter_m,
+        )?;
         distance(STK, "overlap_enter_m", s.overlap_enter_m)?;
         distance(STK, "overlap_leave_m", s.overlap_leave_m)?;
-        looser_below(STK, "overlap_leave_m", s.overlap_leave_m, "overlap_enter_m", s.overlap_enter_m)?;
+        looser_below(
+            STK,
+            "overlap_leave_m",
+            s.overlap_leave_m,
+            "overlap_enter_m",
+            s.overlap_enter_m,
+        )?;
         dwell(STK, s.dwell_s)?;
 
         let h = &self.is_holding;
         const HLD: &str = "is_holding";
         distance(HLD, "grasp_enter_m", h.grasp_enter_m)?;
         distance(HLD, "grasp_leave_m", h.grasp_leave_m)?;
-        looser_above(HLD, "grasp_leave_m", h.grasp_leave_m, "grasp_enter_m", h.grasp_enter_m)?;
+        looser_above(
+            HLD,
+            "grasp_leave_m",
+            h.grasp_leave_m,
+            "grasp_enter_m",
+            h.grasp_enter_m,
+        )?;
         dwell(HLD, h.dwell_s)?;
         Ok(())
     }
@@ -248,10 +283,18 @@ type Check = Result<(), (&'static str, &'static str, String)>;
 
 fn distance(table: &'static str, key: &'static str, value: f64) -> Check {
     if !value.is_finite() {
-        return Err((table, key, format!("must be a finite number of metres, got {value}")));
+        return Err((
+            table,
+            key,
+            format!("must be a finite number of metres, got {value}"),
+        ));
     }
     if value.abs() > MAX_THRESHOLD_M {
-        return Err((table, key, format!("must be within ±{MAX_THRESHOLD_M} m, got {value}")));
+        return Err((
+            table,
+            key,
+            format!("must be within ±{MAX_THRESHOLD_M} m, got {value}"),
+        ));
     }
     Ok(())
 }
@@ -265,7 +308,7 @@ fn non_negative_distance(table: &'static str, key: &'static str, value: f64) -> 
 }
 
 fn dwell(table: &'static str, value: f64) -> Check {
-    if !value.is_finite() || value < 0.0 || value > MAX_DWELL_S {
+    if !value.is_finite() || !(0.0..=MAX_DWELL_S).contains(&value) {
         return Err((
             table,
             "dwell_s",
@@ -314,7 +357,11 @@ fn looser_below(
 /// 1-based line of a byte offset.
 fn line_of_offset(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
-    text.as_bytes()[..end].iter().filter(|b| **b == b'\n').count() + 1
+    text.as_bytes()[..end]
+        .iter()
+        .filter(|b| **b == b'\n')
+        .count()
+        + 1
 }
 
 /// Strips a trailing `# comment` (thresholds files hold no strings with `#`) and whitespace.
@@ -411,7 +458,10 @@ mod tests {
             StackedOnConfig::builtin().height_enter_m
         );
         assert_eq!(c.is_holding, HoldingConfig::builtin());
-        assert_eq!(NetworkConfig::from_toml_str("", "empty.toml"), Ok(NetworkConfig::builtin()));
+        assert_eq!(
+            NetworkConfig::from_toml_str("", "empty.toml"),
+            Ok(NetworkConfig::builtin())
+        );
     }
 
     #[test]
@@ -428,7 +478,9 @@ mod tests {
         assert_eq!(*line, Some(5));
         assert_eq!(field, "is_stacked_on.height_entre_m");
         assert!(message.contains("height_entre_m"), "{message}");
-        assert!(err.to_string().starts_with("cell.toml:5: is_stacked_on.height_entre_m: "));
+        assert!(err
+            .to_string()
+            .starts_with("cell.toml:5: is_stacked_on.height_entre_m: "));
     }
 
     #[test]
@@ -452,7 +504,12 @@ mod tests {
     fn leave_stricter_than_enter_is_rejected_naming_the_field() {
         let text = "[is_occupying_spot]\n# comment\nheight_enter_m = 0.03\nheight_leave_m = 0.02\n";
         let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted band");
-        let Error::Config { line, field, message, .. } = &err;
+        let Error::Config {
+            line,
+            field,
+            message,
+            ..
+        } = &err;
         assert_eq!(*line, Some(4));
         assert_eq!(field, "is_occupying_spot.height_leave_m");
         assert!(message.contains("looser"), "{message}");
@@ -460,7 +517,10 @@ mod tests {
         let text = "[is_stacked_on]\noverlap_leave_m = 0.02\n";
         let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted band");
         let Error::Config { line, field, .. } = &err;
-        assert_eq!((*line, field.as_str()), (Some(2), "is_stacked_on.overlap_leave_m"));
+        assert_eq!(
+            (*line, field.as_str()),
+            (Some(2), "is_stacked_on.overlap_leave_m")
+        );
     }
 
     #[test]
@@ -470,12 +530,23 @@ mod tests {
             ("[filter]\nwindow = 1000\n", "filter.window"),
             ("[filter]\nreset_jump_m = 0.0\n", "filter.reset_jump_m"),
             ("[is_holding]\ndwell_s = -1.0\n", "is_holding.dwell_s"),
-            ("[is_holding]\ngrasp_leave_m = 1e9\n", "is_holding.grasp_leave_m"),
-            ("[is_holding]\ngrasp_leave_m = nan\n", "is_holding.grasp_leave_m"),
-            ("is_stacked_on.height_enter_m = -0.01\n", "is_stacked_on.height_enter_m"),
+            (
+                "[is_holding]\ngrasp_leave_m = 1e9\n",
+                "is_holding.grasp_leave_m",
+            ),
+            (
+                "[is_holding]\ngrasp_leave_m = nan\n",
+                "is_holding.grasp_leave_m",
+            ),
+            (
+                "is_stacked_on.height_enter_m = -0.01\n",
+                "is_stacked_on.height_enter_m",
+            ),
         ] {
             let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err(text);
-            let Error::Config { line, field: got, .. } = &err;
+            let Error::Config {
+                line, field: got, ..
+            } = &err;
             assert_eq!(got, field, "{text}");
             assert!(line.is_some(), "{text}: {err}");
         }

@@ -1,11 +1,20 @@
 //! The semantic network: nodes, triplets, predicates grounded with hysteresis, the update h(G, y).
 
 pub mod config;
+pub mod dot;
 pub mod error;
+mod filter;
+mod geometry;
+mod hysteresis;
+pub mod network;
+mod synthetic;
 pub mod triplet;
 pub mod vocab;
 
 pub use config::NetworkConfig;
+pub use dot::to_dot;
 pub use error::Error;
+pub use network::SemanticNetwork;
+pub use synthetic::synthetic_grid_scene;
 pub use triplet::{NodeInfo, NodeKind, Snapshot, Triplet};
 pub use vocab::{class_predicate, PredicateInfo, Vocabulary};

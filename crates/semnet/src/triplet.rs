@@ -4,7 +4,9 @@ use geom::Pose;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// What kind of node a node is. The world/robot node exists only when a vocabulary uses it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum NodeKind {
     Gripper,
@@ -33,7 +35,11 @@ pub struct Triplet {
 
 impl Triplet {
     pub fn binary(predicate: &str, from: &str, to: &str) -> Triplet {
-        Triplet { predicate: predicate.to_string(), from: from.to_string(), to: to.to_string() }
+        Triplet {
+            predicate: predicate.to_string(),
+            from: from.to_string(),
+            to: to.to_string(),
+        }
     }
     pub fn unary(predicate: &str, node: &str) -> Triplet {
         Triplet::binary(predicate, node, node)
@@ -43,7 +49,11 @@ impl Triplet {
     }
     /// The nodes this triplet mentions (one for a unary triplet).
     pub fn nodes(&self) -> impl Iterator<Item = &str> {
-        let second = if self.is_unary() { None } else { Some(self.to.as_str()) };
+        let second = if self.is_unary() {
+            None
+        } else {
+            Some(self.to.as_str())
+        };
         std::iter::once(self.from.as_str()).chain(second)
     }
 }

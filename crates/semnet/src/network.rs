@@ -1,0 +1,1444 @@
+//! The semantic network G_k and its update G_{k+1} = h(G_k, y_k) (METHOD.md §1–2).
+//!
+//! Nodes: the gripper, the header's spots, every object ever seen. Geometric predicates
+//! (`is_occupying_spot`, `is_holding`, `is_stacked_on`) are hysteresis automata, one per grounded
+//! candidate; the unary ones are derived from them so that they inherit the hysteresis:
+//! `is_spot_empty(s)` ⇔ no `is_occupying_spot(_, s)`, `is_gripper_empty(g)` ⇔ no
+//! `is_holding(g, _)`, `is_clear_from_top(o)` ⇔ no `is_stacked_on(_, o)`.
+//!
+//! Perception: each object's pose is filtered over its last observations (see [`crate::filter`]).
+//! An object missing from a frame keeps its last pose, so its predicates keep their state. A held
+//! object is filtered in the gripper's frame and follows the gripper, seen or not; an object held
+//! is neither occupying a spot nor stacked (its automata are cleared at the grasp).
+//!
+//! Speed: candidates for `is_stacked_on`, `is_occupying_spot` and `is_holding` come from uniform
+//! grids on (x, y), so an update costs O(objects) for scenes of bounded density, not O(objects²).
+//! Automata exist only for candidates that are true or about to switch; the scratch buffers are
+//! reused across frames.
+
+use crate::config::NetworkConfig;
+use crate::filter::PoseFilter;
+use crate::geometry::{self, Shape};
+use crate::hysteresis::Automaton;
+use crate::triplet::{NodeInfo, NodeKind, Snapshot, Triplet};
+use crate::vocab::{class_predicate, Vocabulary};
+use geom::Pose;
+use sensing::{Frame, Header};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// The multiply-rotate hash of rustc (FxHash): several times faster than SipHash on the short
+/// keys used here (grid cells, ids), and fixed, so nothing in the crate depends on per-process
+/// randomness. Not DoS-resistant, which a perception stream on a robot cell does not need.
+#[derive(Debug, Clone, Copy, Default)]
+struct FxHasher {
+    hash: u64,
+}
+
+impl FxHasher {
+    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
+    fn add(&mut self, word: u64) {
+        self.hash = (self.hash.rotate_left(5) ^ word).wrapping_mul(Self::SEED);
+    }
+}
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for chunk in &mut chunks {
+            let mut word = [0u8; 8];
+            word.copy_from_slice(chunk);
+            self.add(u64::from_le_bytes(word));
+        }
+        let rest = chunks.remainder();
+        if !rest.is_empty() {
+            let mut word = [0u8; 8];
+            word[..rest.len()].copy_from_slice(rest);
+            self.add(u64::from_le_bytes(word));
+        }
+    }
+    fn write_u8(&mut self, i: u8) {
+        self.add(u64::from(i));
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.add(i);
+    }
+    fn write_i64(&mut self, i: i64) {
+        self.add(i as u64);
+    }
+    fn write_usize(&mut self, i: usize) {
+        self.add(i as u64);
+    }
+    fn finish(&self) -> u64 {
+        self.hash
+    }
+}
+
+type FixedState = BuildHasherDefault<FxHasher>;
+type FixedMap<K, V> = HashMap<K, V, FixedState>;
+
+/// Predicate names of Table 3 as grounded here.
+pub const IS_OCCUPYING_SPOT: &str = "is_occupying_spot";
+pub const IS_SPOT_EMPTY: &str = "is_spot_empty";
+pub const IS_HOLDING: &str = "is_holding";
+pub const IS_GRIPPER_EMPTY: &str = "is_gripper_empty";
+pub const IS_STACKED_ON: &str = "is_stacked_on";
+pub const IS_CLEAR_FROM_TOP: &str = "is_clear_from_top";
+
+/// A spot cell list longer than this goes to the list checked against every object instead:
+/// a huge footprint must not allocate millions of cells.
+const MAX_CELLS_PER_SPOT: i64 = 4096;
+
+type CellKey = (i64, i64);
+
+fn cell_key(cell_m: f64, x: f64, y: f64) -> CellKey {
+    // `as` saturates: far-away coordinates land in an edge cell, never panic.
+    ((x / cell_m).floor() as i64, (y / cell_m).floor() as i64)
+}
+
+/// One object node.
+#[derive(Debug, Clone)]
+struct ObjectState {
+    id: String,
+    class: String,
+    size_m: [f64; 3],
+    /// In the world while free, in the gripper frame while held.
+    filter: PoseFilter,
+    /// The current world estimate.
+    shape: Shape,
+    first_seen_frame: u64,
+    /// Last frame in which this object was observed (to skip duplicates within a frame).
+    seen_in_frame: Option<u64>,
+    /// `is_occupying_spot(self, spot)` automata that are true or pending, by spot index.
+    on_spots: Vec<(usize, Automaton)>,
+    /// `is_stacked_on(self, lower)` automata that are true or pending, by object index.
+    on_objects: Vec<(usize, Automaton)>,
+}
+
+/// The gripper's `is_holding` automaton. At most one object is held: while one is, no other is
+/// a candidate; while none is, only the best candidate (deepest inside its box) dwells.
+#[derive(Debug, Clone, Default)]
+struct Grasp {
+    held: Option<usize>,
+    /// The candidate being grasped (or the held object being released) and since when.
+    pending: Option<(usize, f64)>,
+}
+
+/// A spot of the header, as the network uses it.
+#[derive(Debug, Clone)]
+struct Spot {
+    id: String,
+    world_from_spot: Pose,
+    half_m: [f64; 2],
+}
+
+/// A uniform grid over (x, y) rebuilt every frame without allocating: entries sorted by cell,
+/// so the three cells (x, y − 1 … y + 1) of a row are one contiguous run found by bisection.
+#[derive(Debug, Clone, Default)]
+struct ObjectGrid {
+    entries: Vec<(CellKey, usize)>,
+}
+
+impl ObjectGrid {
+    fn rebuild(&mut self, cell_m: f64, objects: &[ObjectState]) {
+        self.entries.clear();
+        for (index, object) in objects.iter().enumerate() {
+            let c = object.shape.centre();
+            self.entries.push((cell_key(cell_m, c.x, c.y), index));
+        }
+        // Nearly sorted from one frame to the next, which the sort exploits.
+        self.entries.sort_unstable();
+    }
+
+    /// Calls `visit(members, rows)` once per occupied cell: its objects, and the three runs of
+    /// entries covering the 3 × 3 cells around it. One forward cursor per row makes the whole
+    /// sweep O(objects), where a search per object would cost O(objects · log objects).
+    fn for_each_cell(&self, mut visit: impl FnMut(&[(CellKey, usize)], [&[(CellKey, usize)]; 3])) {
+        let e = &self.entries;
+        let mut cursors = [0usize; 3];
+        let mut start = 0;
+        while start < e.len() {
+            let key = e[start].0;
+            let mut end = start + 1;
+            while end < e.len() && e[end].0 == key {
+                end += 1;
+            }
+            let mut rows: [&[(CellKey, usize)]; 3] = [&[]; 3];
+            for (row, dx) in (-1i64..=1).enumerate() {
+                let x = key.0.saturating_add(dx);
+                let low = (x, key.1.saturating_sub(1));
+                let high = (x, key.1.saturating_add(1));
+                let mut first = cursors[row];
+                while first < e.len() && e[first].0 < low {
+                    first += 1;
+                }
+                cursors[row] = first;
+                let mut stop = first;
+                while stop < e.len() && e[stop].0 <= high {
+                    stop += 1;
+                }
+                rows[row] = &e[first..stop];
+            }
+            visit(&e[start..end], rows);
+            start = end;
+        }
+    }
+
+    /// Objects in the 3 × 3 cells around `key`.
+    fn near(&self, key: CellKey) -> impl Iterator<Item = usize> + '_ {
+        (-1i64..=1).flat_map(move |dx| {
+            let x = key.0.saturating_add(dx);
+            let low = (x, key.1.saturating_sub(1));
+            let high = (x, key.1.saturating_add(1));
+            let start = self.entries.partition_point(|(k, _)| *k < low);
+            self.entries[start..]
+                .iter()
+                .take_while(move |(k, _)| *k <= high)
+                .map(|(_, index)| *index)
+        })
+    }
+}
+
+/// The semantic network of one recording: update it frame by frame, read snapshots.
+#[derive(Debug, Clone)]
+pub struct SemanticNetwork {
+    config: NetworkConfig,
+    gripper_id: String,
+    classes: BTreeMap<String, [f64; 3]>,
+    spots: Vec<Spot>,
+    /// Cells → spots whose footprint (grown by the leave margin) may reach an object there.
+    spot_cells: FixedMap<CellKey, Vec<usize>>,
+    /// Spots too large for the grid, checked against every object.
+    spots_everywhere: Vec<usize>,
+    /// Ids that objects may not take (the gripper's and the spots').
+    reserved_ids: HashSet<String, FixedState>,
+
+    objects: Vec<ObjectState>,
+    object_index: FixedMap<String, usize>,
+    world_from_gripper: Pose,
+    gripper_closed: bool,
+    time_s: f64,
+    frames: u64,
+    ignored_observations: u64,
+
+    grasp: Grasp,
+
+    cell_m: f64,
+    grid: ObjectGrid,
+}
+
+impl SemanticNetwork {
+    /// An empty network for a recording's header: the gripper and the spots, no objects yet.
+    /// A spot whose id repeats the gripper's or an earlier spot's is left out (the reader rejects
+    /// such headers; here it must simply not break the node map).
+    pub fn new(header: &Header, config: &NetworkConfig) -> Self {
+        let classes: BTreeMap<String, [f64; 3]> = header
+            .classes
+            .iter()
+            .map(|(name, decl)| (name.clone(), decl.size_m))
+            .collect();
+        let mut reserved_ids = HashSet::default();
+        reserved_ids.insert(header.gripper_id.clone());
+        let mut spots = Vec::new();
+        for decl in &header.spots {
+            let finite = decl
+                .world_from_spot
+                .translation
+                .vector
+                .iter()
+                .all(|v| v.is_finite())
+                && decl
+                    .world_from_spot
+                    .rotation
+                    .coords
+                    .iter()
+                    .all(|v| v.is_finite());
+            if !finite || !reserved_ids.insert(decl.id.clone()) {
+                continue;
+            }
+            let half_m = decl
+                .size_m
+                .map(|s| if s.is_finite() { s.abs() / 2.0 } else { 0.0 });
+            spots.push(Spot {
+                id: decl.id.clone(),
+                world_from_spot: decl.world_from_spot,
+                half_m,
+            });
+        }
+
+        // The cell must hold every candidate pair within the 3 × 3 neighbourhood: two boxes
+        // whose footprints may still count as overlapping, or the tool centre point near a box.
+        let max_half_diagonal = classes
+            .values()
+            .map(|s| {
+                let h = s.map(|v| if v.is_finite() { v.abs() / 2.0 } else { 0.0 });
+                (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt()
+            })
+            .fold(0.0, f64::max)
+            .min(crate::config::MAX_THRESHOLD_M);
+        let stack_reach =
+            2.0 * max_half_diagonal + (-config.is_stacked_on.overlap_leave_m).max(0.0);
+        let grasp_reach = max_half_diagonal + config.is_holding.grasp_leave_m.max(0.0);
+        let cell_m = stack_reach.max(grasp_reach).max(0.01);
+
+        let mut network = SemanticNetwork {
+            config: config.clone(),
+            gripper_id: header.gripper_id.clone(),
+            classes,
+            spots,
+            spot_cells: FixedMap::default(),
+            spots_everywhere: Vec::new(),
+            reserved_ids,
+            objects: Vec::new(),
+            object_index: FixedMap::default(),
+            world_from_gripper: Pose::identity(),
+            gripper_closed: false,
+            time_s: 0.0,
+            frames: 0,
+            ignored_observations: 0,
+            grasp: Grasp::default(),
+            cell_m,
+            grid: ObjectGrid::default(),
+        };
+        network.index_spots();
+        network
+    }
+
+    /// Puts each spot in every cell its footprint, grown by the leave margin, touches.
+    fn index_spots(&mut self) {
+        let margin = (-self.config.is_occupying_spot.inside_leave_m).max(0.0);
+        for (index, spot) in self.spots.iter().enumerate() {
+            let radius = (spot.half_m[0].powi(2) + spot.half_m[1].powi(2)).sqrt() + margin;
+            let c = spot.world_from_spot.translation.vector;
+            let low = cell_key(self.cell_m, c.x - radius, c.y - radius);
+            let high = cell_key(self.cell_m, c.x + radius, c.y + radius);
+            let nx = high.0.saturating_sub(low.0).saturating_add(1);
+            let ny = high.1.saturating_sub(low.1).saturating_add(1);
+            if nx.saturating_mul(ny) > MAX_CELLS_PER_SPOT {
+                self.spots_everywhere.push(index);
+                continue;
+            }
+            for x in low.0..=high.0 {
+                for y in low.1..=high.1 {
+                    self.spot_cells.entry((x, y)).or_default().push(index);
+                }
+            }
+        }
+    }
+
+    /// The configuration in use.
+    pub fn config(&self) -> &NetworkConfig {
+        &self.config
+    }
+
+    /// Number of frames applied so far.
+    pub fn frame_count(&self) -> u64 {
+        self.frames
+    }
+
+    /// Time of the last frame applied, seconds.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Observations skipped so far: non-finite poses, ids of the gripper or a spot, and
+    /// repeated ids within a frame (the first one counts).
+    pub fn ignored_observations(&self) -> u64 {
+        self.ignored_observations
+    }
+
+    /// The predicate vocabulary this network grounds (Table 3).
+    pub fn vocabulary(&self) -> Vocabulary {
+        Vocabulary::table3()
+    }
+
+    /// h(G_k, y_k): applies one sensing frame.
+    pub fn update(&mut self, frame: &Frame) {
+        let now = self.frames;
+        // Time never goes backwards here, whatever the frame says: the dwell stays meaningful.
+        if frame.t.is_finite() && (now == 0 || frame.t >= self.time_s) {
+            self.time_s = frame.t;
+        }
+        let t = self.time_s;
+        if is_finite_pose(&frame.world_from_gripper) {
+            self.world_from_gripper = frame.world_from_gripper;
+        }
+        self.gripper_closed = frame.gripper_closed;
+
+        self.absorb_observations(frame, now);
+        self.refresh_held_shape();
+        self.grid.rebuild(self.cell_m, &self.objects);
+        self.update_grasp(t, now);
+        self.update_occupying(t, now);
+        self.update_stacked(t, now);
+        self.frames += 1;
+    }
+
+    /// Feeds each observation to its object's filter (creating objects seen for the first time).
+    fn absorb_observations(&mut self, frame: &Frame, now: u64) {
+        let window = self.config.filter.window;
+        let jump = self.config.filter.reset_jump_m;
+        let upright = self.config.filter.upright_prior;
+        for obs in &frame.objects {
+            if !is_finite_pose(&obs.world_from_object) {
+                self.ignored_observations += 1;
+                continue;
+            }
+            let index = match self.object_index.get(obs.id.as_str()) {
+                Some(&index) => index,
+                // Reserved ids never enter the index, so only new ids need the check.
+                None if self.reserved_ids.contains(&obs.id) => {
+                    self.ignored_observations += 1;
+                    continue;
+                }
+                None => {
+                    let size_m = self.class_size(&obs.class);
+                    let mut pose = obs.world_from_object;
+                    if upright {
+                        pose.rotation = geometry::upright(&pose.rotation);
+                    }
+                    let index = self.objects.len();
+                    self.objects.push(ObjectState {
+                        id: obs.id.clone(),
+                        class: obs.class.clone(),
+                        size_m,
+                        filter: PoseFilter::new(window, &obs.world_from_object),
+                        shape: Shape::new(pose, size_m),
+                        first_seen_frame: now,
+                        seen_in_frame: Some(now),
+                        on_spots: Vec::new(),
+                        on_objects: Vec::new(),
+                    });
+                    self.object_index.insert(obs.id.clone(), index);
+                    continue;
+                }
+            };
+            let held = self.grasp.held == Some(index);
+            let size_m = if self.objects[index].class == obs.class {
+                None
+            } else {
+                Some(self.class_size(&obs.class))
+            };
+            let world_from_gripper = self.world_from_gripper;
+            let object = &mut self.objects[index];
+            if object.seen_in_frame == Some(now) {
+                self.ignored_observations += 1;
+                continue;
+            }
+            object.seen_in_frame = Some(now);
+            if let Some(size_m) = size_m {
+                object.class = obs.class.clone();
+                object.size_m = size_m;
+            }
+            if held {
+                let gripper_from_object = world_from_gripper.inverse() * obs.world_from_object;
+                object.filter.push(&gripper_from_object, jump);
+            } else {
+                object.filter.push(&obs.world_from_object, jump);
+                let mut pose = *object.filter.estimate();
+                if upright {
+                    pose.rotation = geometry::upright(&pose.rotation);
+                }
+                object.shape = Shape::new(pose, object.size_m);
+            }
+        }
+    }
+
+    /// A held object follows the gripper every frame, seen or not.
+    fn refresh_held_shape(&mut self) {
+        if let Some(index) = self.grasp.held {
+            let world_from_gripper = self.world_from_gripper;
+            let object = &mut self.objects[index];
+            let pose = world_from_gripper * object.filter.estimate();
+            object.shape = Shape::new(pose, object.size_m);
+        }
+    }
+
+    fn class_size(&self, class: &str) -> [f64; 3] {
+        // An undeclared class (the reader rejects it; code may not) is a point: it can be held
+        // and placed, but offers no footprint to stack on.
+        self.classes.get(class).copied().unwrap_or([0.0; 3])
+    }
+
+    fn is_immediate(&self, now: u64, object: usize) -> bool {
+        now == 0 || self.objects[object].first_seen_frame == now
+    }
+
+    fn update_grasp(&mut self, t: f64, now: u64) {
+        let hysteresis = self.config.hysteresis;
+        let config = self.config.is_holding.clone();
+        let tcp = self.world_from_gripper.translation.vector;
+        let closed = self.gripper_closed;
+
+        if let Some(held) = self.grasp.held {
+            let excess = geometry::box_excess(&self.objects[held].shape, &tcp);
+            let level = geometry::grasp_level(excess, closed, &config);
+            let releasing = if hysteresis {
+                level.leave
+            } else {
+                !level.midpoint
+            };
+            if !releasing {
+                self.grasp.pending = None;
+                return;
+            }
+            let since = match self.grasp.pending {
+                Some((object, since)) if object == held => since,
+                _ => t,
+            };
+            if hysteresis && t - since < config.dwell_s - 1e-9 {
+                self.grasp.pending = Some((held, since));
+                return;
+            }
+            self.release(held);
+            // The gripper may close on another object in the same frame only after opening.
+            return;
+        }
+
+        // The best candidate: deepest inside its box (smallest excess), ties by id.
+        let key = cell_key(self.cell_m, tcp.x, tcp.y);
+        let mut best: Option<(f64, usize)> = None;
+        for index in self.grid.near(key) {
+            let excess = geometry::box_excess(&self.objects[index].shape, &tcp);
+            let level = geometry::grasp_level(excess, closed, &config);
+            let eligible = if !hysteresis || self.is_immediate(now, index) {
+                level.midpoint
+            } else {
+                level.enter
+            };
+            if !eligible {
+                continue;
+            }
+            let better = match best {
+                None => true,
+                Some((best_excess, best_index)) => {
+                    excess < best_excess
+                        || (excess == best_excess
+                            && self.objects[index].id < self.objects[best_index].id)
+                }
+            };
+            if better {
+                best = Some((excess, index));
+            }
+        }
+        let Some((_, candidate)) = best else {
+            self.grasp.pending = None;
+            return;
+        };
+        let immediate = !hysteresis || self.is_immediate(now, candidate);
+        let since = match self.grasp.pending {
+            Some((object, since)) if object == candidate => since,
+            _ => t,
+        };
+        if !immediate && t - since < config.dwell_s - 1e-9 {
+            self.grasp.pending = Some((candidate, since));
+            return;
+        }
+        self.grab(candidate);
+    }
+
+    /// The grasp became true: capture gripper_from_object, and clear the object's spatial
+    /// predicates (a held object neither occupies a spot nor is stacked).
+    fn grab(&mut self, index: usize) {
+        self.grasp = Grasp {
+            held: Some(index),
+            pending: None,
+        };
+        let gripper_from_object =
+            self.world_from_gripper.inverse() * self.objects[index].shape.world_from_object;
+        let object = &mut self.objects[index];
+        object.filter.reset(&gripper_from_object);
+        object.on_spots.clear();
+        object.on_objects.clear();
+    }
+
+    /// The grasp became false: the object stays where the gripper left it until seen again.
+    fn release(&mut self, index: usize) {
+        self.grasp = Grasp::default();
+        let object = &mut self.objects[index];
+        let mut pose = object.shape.world_from_object;
+        object.filter.reset(&pose);
+        if self.config.filter.upright_prior {
+            pose.rotation = geometry::upright(&pose.rotation);
+        }
+        object.shape = Shape::new(pose, object.size_m);
+    }
+
+    fn update_occupying(&mut self, t: f64, now: u64) {
+        let hysteresis = self.config.hysteresis;
+        let config = &self.config.is_occupying_spot;
+        let dwell = config.dwell_s;
+        let held = self.grasp.held;
+        for (index, object) in self.objects.iter_mut().enumerate() {
+            if held == Some(index) {
+                continue;
+            }
+            let shape = &object.shape;
+            for (spot, automaton) in object.on_spots.iter_mut() {
+                let s = &self.spots[*spot];
+                let level = geometry::spot_level(shape, &s.world_from_spot, s.half_m, config);
+                automaton.step(t, level, hysteresis, dwell);
+            }
+            let c = shape.centre();
+            let key = cell_key(self.cell_m, c.x, c.y);
+            let in_cell = self.spot_cells.get(&key).map(Vec::as_slice).unwrap_or(&[]);
+            let immediate = now == 0 || object.first_seen_frame == now;
+            for &spot in in_cell.iter().chain(self.spots_everywhere.iter()) {
+                if object.on_spots.iter().any(|(known, _)| *known == spot) {
+                    continue;
+                }
+                let s = &self.spots[spot];
+                let level = geometry::spot_level(shape, &s.world_from_spot, s.half_m, config);
+                let automaton = Automaton::first(t, level, immediate, hysteresis, dwell);
+                if automaton.is_live() {
+                    object.on_spots.push((spot, automaton));
+                }
+            }
+            object.on_spots.retain(|(_, a)| a.is_live());
+        }
+    }
+
+    fn update_stacked(&mut self, t: f64, now: u64) {
+        let hysteresis = self.config.hysteresis;
+        let config = self.config.is_stacked_on.clone();
+        let dwell = config.dwell_s;
+        let held = self.grasp.held;
+        let objects = &mut self.objects;
+        self.grid.for_each_cell(|members, rows| {
+            for &(_, upper) in members {
+                if held == Some(upper) {
+                    continue;
+                }
+                // Taken out and put back so the other objects can be read meanwhile; the
+                // vector keeps its capacity, so nothing is allocated in a steady scene.
+                let mut automata = std::mem::take(&mut objects[upper].on_objects);
+                let a = &objects[upper].shape;
+                for (lower, automaton) in automata.iter_mut() {
+                    let level = geometry::stack_level(a, &objects[*lower].shape, &config);
+                    automaton.step(t, level, hysteresis, dwell);
+                }
+                let c = a.centre();
+                for &(_, lower) in rows.iter().flat_map(|row| row.iter()) {
+                    let b = &objects[lower].shape;
+                    // Resting on top means the centre is higher; this halves the pairs.
+                    if lower == upper || c.z <= b.centre().z {
+                        continue;
+                    }
+                    if automata.iter().any(|(known, _)| *known == lower) {
+                        continue;
+                    }
+                    let level = geometry::stack_level(a, b, &config);
+                    let immediate = now == 0
+                        || objects[upper].first_seen_frame == now
+                        || objects[lower].first_seen_frame == now;
+                    let automaton = Automaton::first(t, level, immediate, hysteresis, dwell);
+                    if automaton.is_live() {
+                        automata.push((lower, automaton));
+                    }
+                }
+                automata.retain(|(_, a)| a.is_live());
+                objects[upper].on_objects = automata;
+            }
+        });
+    }
+
+    /// G_k as a value: every node with its class and pose, every triplet true now (class
+    /// predicates included).
+    pub fn snapshot(&self) -> Snapshot {
+        let mut nodes = BTreeMap::new();
+        let mut triplets = BTreeSet::new();
+        let g = self.gripper_id.as_str();
+        nodes.insert(
+            g.to_string(),
+            NodeInfo {
+                kind: NodeKind::Gripper,
+                class: "gripper".to_string(),
+                world_from_node: self.world_from_gripper,
+            },
+        );
+        triplets.insert(Triplet::unary(&class_predicate("gripper"), g));
+        for spot in &self.spots {
+            nodes.insert(
+                spot.id.clone(),
+                NodeInfo {
+                    kind: NodeKind::Spot,
+                    class: "spot".to_string(),
+                    world_from_node: spot.world_from_spot,
+                },
+            );
+            triplets.insert(Triplet::unary(&class_predicate("spot"), &spot.id));
+        }
+        for object in &self.objects {
+            nodes.insert(
+                object.id.clone(),
+                NodeInfo {
+                    kind: NodeKind::Object,
+                    class: object.class.clone(),
+                    world_from_node: object.shape.world_from_object,
+                },
+            );
+            triplets.insert(Triplet::unary(&class_predicate("object"), &object.id));
+            triplets.insert(Triplet::unary(&class_predicate(&object.class), &object.id));
+        }
+
+        match self.grasp.held {
+            Some(index) => {
+                triplets.insert(Triplet::binary(IS_HOLDING, g, &self.objects[index].id));
+            }
+            None => {
+                triplets.insert(Triplet::unary(IS_GRIPPER_EMPTY, g));
+            }
+        }
+
+        let mut occupied = vec![false; self.spots.len()];
+        for object in &self.objects {
+            for (spot, automaton) in &object.on_spots {
+                if automaton.value {
+                    occupied[*spot] = true;
+                    triplets.insert(Triplet::binary(
+                        IS_OCCUPYING_SPOT,
+                        &object.id,
+                        &self.spots[*spot].id,
+                    ));
+                }
+            }
+        }
+        for (spot, occupied) in self.spots.iter().zip(&occupied) {
+            if !occupied {
+                triplets.insert(Triplet::unary(IS_SPOT_EMPTY, &spot.id));
+            }
+        }
+
+        let mut covered = vec![false; self.objects.len()];
+        for upper in &self.objects {
+            for (lower, automaton) in &upper.on_objects {
+                if automaton.value {
+                    covered[*lower] = true;
+                    triplets.insert(Triplet::binary(
+                        IS_STACKED_ON,
+                        &upper.id,
+                        &self.objects[*lower].id,
+                    ));
+                }
+            }
+        }
+        for (object, covered) in self.objects.iter().zip(&covered) {
+            if !covered {
+                triplets.insert(Triplet::unary(IS_CLEAR_FROM_TOP, &object.id));
+            }
+        }
+        Snapshot { nodes, triplets }
+    }
+}
+
+fn is_finite_pose(pose: &Pose) -> bool {
+    pose.translation.vector.iter().all(|v| v.is_finite())
+        && pose.rotation.coords.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use geom::nalgebra::{Translation3, UnitQuaternion, Vector3};
+    use proptest::prelude::*;
+    use sensing::noise::{Camera, CameraNoise};
+    use sensing::{ClassDecl, ObjectObs, SpotDecl};
+
+    const DT: f64 = 1.0 / 30.0;
+    const CUBE: f64 = 0.05;
+
+    /// The paper's cell: spots a, b, c at y = −0.15, 0, +0.15 (x = 0.45), 80 mm; 50 mm cubes.
+    fn cell() -> Header {
+        let spot = |id: &str, y: f64| SpotDecl {
+            id: id.to_string(),
+            world_from_spot: Pose::translation(0.45, y, 0.0),
+            size_m: [0.08, 0.08],
+        };
+        let mut classes = BTreeMap::new();
+        classes.insert("cube".to_string(), ClassDecl { size_m: [CUBE; 3] });
+        Header {
+            gripper_id: "g".to_string(),
+            spots: vec![
+                spot("spot_a", -0.15),
+                spot("spot_b", 0.0),
+                spot("spot_c", 0.15),
+            ],
+            classes,
+            robot: None,
+        }
+    }
+
+    fn cube(id: &str, x: f64, y: f64, z: f64) -> ObjectObs {
+        ObjectObs {
+            id: id.to_string(),
+            class: "cube".to_string(),
+            world_from_object: Pose::translation(x, y, z),
+        }
+    }
+
+    /// Tool pointing down (a half turn about x) at a position.
+    fn tool_down(x: f64, y: f64, z: f64) -> Pose {
+        Pose::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        )
+    }
+
+    fn away() -> Pose {
+        tool_down(0.3, 0.0, 0.4)
+    }
+
+    fn frame(k: usize, gripper: Pose, closed: bool, objects: Vec<ObjectObs>) -> Frame {
+        Frame {
+            t: k as f64 * DT,
+            world_from_gripper: gripper,
+            gripper_closed: closed,
+            objects,
+            event: None,
+        }
+    }
+
+    fn config_without_filter() -> NetworkConfig {
+        let mut config = NetworkConfig::builtin();
+        config.filter.window = 1;
+        config
+    }
+
+    fn has(net: &SemanticNetwork, predicate: &str, from: &str, to: &str) -> bool {
+        net.snapshot()
+            .triplets
+            .contains(&Triplet::binary(predicate, from, to))
+    }
+
+    fn has1(net: &SemanticNetwork, predicate: &str, node: &str) -> bool {
+        has(net, predicate, node, node)
+    }
+
+    /// Number of whole frames until `done` holds, feeding `make(k)` from frame `start` on.
+    fn frames_until(
+        net: &mut SemanticNetwork,
+        start: usize,
+        make: impl Fn(usize) -> Frame,
+        done: impl Fn(&SemanticNetwork) -> bool,
+    ) -> Option<usize> {
+        for k in start..start + 300 {
+            net.update(&make(k));
+            if done(net) {
+                return Some(k - start);
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn a_one_frame_scene_grounds_at_once() {
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::default());
+        net.update(&frame(
+            0,
+            away(),
+            false,
+            vec![
+                cube("y", 0.45, -0.15, 0.025),
+                cube("r", 0.45, -0.15, 0.075),
+                cube("gr", 0.45, 0.15, 0.025),
+            ],
+        ));
+        let s = net.snapshot();
+        let expected = [
+            Triplet::binary(IS_OCCUPYING_SPOT, "y", "spot_a"),
+            Triplet::binary(IS_OCCUPYING_SPOT, "gr", "spot_c"),
+            Triplet::binary(IS_STACKED_ON, "r", "y"),
+            Triplet::unary(IS_SPOT_EMPTY, "spot_b"),
+            Triplet::unary(IS_GRIPPER_EMPTY, "g"),
+            Triplet::unary(IS_CLEAR_FROM_TOP, "r"),
+            Triplet::unary(IS_CLEAR_FROM_TOP, "gr"),
+        ];
+        let spatial: BTreeSet<Triplet> = s
+            .triplets
+            .iter()
+            .filter(|t| !t.predicate.starts_with("is_a"))
+            .cloned()
+            .collect();
+        assert_eq!(spatial, expected.into_iter().collect());
+        for class in ["is_an_object", "is_a_cube"] {
+            assert!(s.triplets.contains(&Triplet::unary(class, "r")));
+        }
+        assert!(s.triplets.contains(&Triplet::unary("is_a_gripper", "g")));
+        assert!(s.triplets.contains(&Triplet::unary("is_a_spot", "spot_b")));
+        assert_eq!(s.nodes.len(), 1 + 3 + 3);
+        assert_eq!(s.nodes["r"].kind, NodeKind::Object);
+        assert_eq!(s.nodes["g"].class, "gripper");
+        assert_eq!(net.frame_count(), 1);
+        assert_eq!(net.vocabulary(), Vocabulary::table3());
+    }
+
+    #[test]
+    fn is_occupying_spot_enters_and_leaves_after_the_dwell() {
+        let mut net = SemanticNetwork::new(&cell(), &config_without_filter());
+        let off = |k| frame(k, away(), false, vec![cube("c", 0.45, -0.30, 0.025)]);
+        let on = |k| frame(k, away(), false, vec![cube("c", 0.45, -0.15, 0.025)]);
+        net.update(&off(0));
+        assert!(!has(&net, IS_OCCUPYING_SPOT, "c", "spot_a"));
+        assert!(has1(&net, IS_SPOT_EMPTY, "spot_a"));
+        // Dwell 0.1 s at 30 Hz: true on the frame 3 frames after the first one on the spot.
+        let n = frames_until(&mut net, 1, on, |n| {
+            has(n, IS_OCCUPYING_SPOT, "c", "spot_a")
+        });
+        assert_eq!(n, Some(3));
+        assert!(!has1(&net, IS_SPOT_EMPTY, "spot_a"));
+        let n = frames_until(&mut net, 10, off, |n| {
+            !has(n, IS_OCCUPYING_SPOT, "c", "spot_a")
+        });
+        assert_eq!(n, Some(3));
+        assert!(has1(&net, IS_SPOT_EMPTY, "spot_a"));
+    }
+
+    #[test]
+    fn is_occupying_spot_holds_its_value_inside_the_band() {
+        let mut net = SemanticNetwork::new(&cell(), &config_without_filter());
+        // x offset from the spot centre: inside = 0.04 − offset.
+        let at = |offset: f64| {
+            move |k| {
+                frame(
+                    k,
+                    away(),
+                    false,
+                    vec![cube("c", 0.45 + offset, -0.15, 0.025)],
+                )
+            }
+        };
+        net.update(&at(0.0)(0));
+        assert!(has(&net, IS_OCCUPYING_SPOT, "c", "spot_a"));
+        // 6 mm outside the footprint: in the band (leave at 10 mm outside): stays true.
+        for k in 1..100 {
+            net.update(&at(0.046)(k));
+        }
+        assert!(has(&net, IS_OCCUPYING_SPOT, "c", "spot_a"));
+        // 12 mm outside: leaves.
+        assert!(frames_until(&mut net, 100, at(0.052), |n| !has(
+            n,
+            IS_OCCUPYING_SPOT,
+            "c",
+            "spot_a"
+        ))
+        .is_some());
+        // Back into the band: stays false; fully on the footprint: enters again.
+        for k in 200..300 {
+            net.update(&at(0.046)(k));
+        }
+        assert!(!has(&net, IS_OCCUPYING_SPOT, "c", "spot_a"));
+        assert!(frames_until(&mut net, 300, at(0.039), |n| has(
+            n,
+            IS_OCCUPYING_SPOT,
+            "c",
+            "spot_a"
+        ))
+        .is_some());
+    }
+
+    #[test]
+    fn an_interrupted_dwell_does_not_switch() {
+        let mut net = SemanticNetwork::new(&cell(), &config_without_filter());
+        net.update(&frame(
+            0,
+            away(),
+            false,
+            vec![cube("c", 0.45, -0.30, 0.025)],
+        ));
+        // On the spot for two frames (< 0.1 s), off again, repeatedly: never true.
+        for k in 1..200 {
+            let y = if k % 3 == 0 { -0.30 } else { -0.15 };
+            net.update(&frame(k, away(), false, vec![cube("c", 0.45, y, 0.025)]));
+            assert!(!has(&net, IS_OCCUPYING_SPOT, "c", "spot_a"), "frame {k}");
+        }
+    }
+
+    #[test]
+    fn is_stacked_on_enters_and_leaves_with_dwell_and_clear_from_top_follows() {
+        let mut net = SemanticNetwork::new(&cell(), &config_without_filter());
+        let apart = |k| {
+            frame(
+                k,
+                away(),
+                false,
+                vec![cube("b", 0.45, 0.0, 0.025), cube("a", 0.30, 0.0, 0.025)],
+            )
+        };
+        let stacked = |k| {
+            frame(
+                k,
+                away(),
+                false,
+                vec![cube("b", 0.45, 0.0, 0.025), cube("a", 0.452, 0.003, 0.077)],
+            )
+        };
+        net.update(&apart(0));
+        assert!(has1(&net, IS_CLEAR_FROM_TOP, "b"));
+        let n = frames_until(&mut net, 1, stacked, |n| has(n, IS_STACKED_ON, "a", "b"));
+        assert_eq!(n, Some(3));
+        assert!(!has1(&net, IS_CLEAR_FROM_TOP, "b"));
+        assert!(has1(&net, IS_CLEAR_FROM_TOP, "a"));
+        assert!(!has(&net, IS_OCCUPYING_SPOT, "a", "spot_b"));
+        assert!(has(&net, IS_OCCUPYING_SPOT, "b", "spot_b"));
+        let n = frames_until(&mut net, 10, apart, |n| !has(n, IS_STACKED_ON, "a", "b"));
+        assert_eq!(n, Some(3));
+        assert!(has1(&net, IS_CLEAR_FROM_TOP, "b"));
+    }
+
+    #[test]
+    fn is_stacked_on_band_on_height() {
+        let mut net = SemanticNetwork::new(&cell(), &config_without_filter());
+        let a_at = |z: f64| {
+            move |k| {
+                frame(
+                    k,
+                    away(),
+                    false,
+                    vec![cube("b", 0.45, 0.0, 0.025), cube("a", 0.45, 0.0, z)],
+                )
+            }
+        };
+        net.update(&a_at(0.075)(0));
+        assert!(has(&net, IS_STACKED_ON, "a", "b"));
+        // 30 mm gap: between enter (20) and leave (35): stays.
+        for k in 1..50 {
+            net.update(&a_at(0.105)(k));
+        }
+        assert!(has(&net, IS_STACKED_ON, "a", "b"));
+        assert!(frames_until(&mut net, 50, a_at(0.115), |n| !has(
+            n,
+            IS_STACKED_ON,
+            "a",
+            "b"
+        ))
+        .is_some());
+        for k in 100..150 {
+            net.update(&a_at(0.105)(k));
+        }
+        assert!(!has(&net, IS_STACKED_ON, "a", "b"));
+    }
+
+    /// Gripper closes on a cube on spot_a, lifts it (the cube is occluded from then on), carries
+    /// it over spot_c, lowers and opens.
+    #[test]
+    fn grasp_carry_and_release_while_occluded() {
+        let mut net = SemanticNetwork::new(&cell(), &config_without_filter());
+        let c0 = cube("c", 0.45, -0.15, 0.025);
+        // TCP 10 mm above the cube centre, inside its box.
+        let grasp_pose = tool_down(0.45, -0.15, 0.035);
+        net.update(&frame(0, away(), false, vec![c0.clone()]));
+        net.update(&frame(1, grasp_pose, false, vec![c0.clone()]));
+        assert!(has1(&net, IS_GRIPPER_EMPTY, "g"));
+        // Closing: held at once (dwell 0), no longer on its spot, spot empty.
+        net.update(&frame(2, grasp_pose, true, vec![]));
+        assert!(has(&net, IS_HOLDING, "g", "c"));
+        assert!(!has1(&net, IS_GRIPPER_EMPTY, "g"));
+        assert!(!has(&net, IS_OCCUPYING_SPOT, "c", "spot_a"));
+        assert!(has1(&net, IS_SPOT_EMPTY, "spot_a"));
+
+        // Carry, unseen, along a path; the cube follows the gripper exactly.
+        let mut k = 3;
+        for step in 0..=30 {
+            let s = step as f64 / 30.0;
+            let pose = tool_down(
+                0.45,
+                -0.15 + 0.30 * s,
+                0.035 + 0.1 * (s * std::f64::consts::PI).sin(),
+            );
+            net.update(&frame(k, pose, true, vec![]));
+            let expected = pose.translation.vector + Vector3::new(0.0, 0.0, -0.01);
+            let got = net.snapshot().nodes["c"].world_from_node.translation.vector;
+            assert!(
+                (got - expected).norm() < 1e-9,
+                "step {step}: {got} vs {expected}"
+            );
+            assert!(has(&net, IS_HOLDING, "g", "c"));
+            k += 1;
+        }
+        // Over spot_c now, but held: not occupying.
+        assert!(!has(&net, IS_OCCUPYING_SPOT, "c", "spot_c"));
+        // Open: released at once; after the dwell, on spot_c, still unseen.
+        let release = tool_down(0.45, 0.15, 0.035);
+        net.update(&frame(k, release, false, vec![]));
+        assert!(has1(&net, IS_GRIPPER_EMPTY, "g"));
+        let n = frames_until(
+            &mut net,
+            k + 1,
+            |k| frame(k, tool_down(0.45, 0.15, 0.2), false, vec![]),
+            |n| has(n, IS_OCCUPYING_SPOT, "c", "spot_c"),
+        );
+        assert_eq!(n, Some(2));
+        assert!(!has1(&net, IS_SPOT_EMPTY, "spot_c"));
+        let rest = net.snapshot().nodes["c"].world_from_node.translation.vector;
+        assert!((rest - Vector3::new(0.45, 0.15, 0.025)).norm() < 1e-9);
+    }
+
+    #[test]
+    fn a_held_object_seen_by_the_camera_is_filtered_in_the_gripper_frame() {
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        let grasp_pose = tool_down(0.45, -0.15, 0.035);
+        net.update(&frame(
+            0,
+            grasp_pose,
+            true,
+            vec![cube("c", 0.45, -0.15, 0.025)],
+        ));
+        assert!(has(&net, IS_HOLDING, "g", "c"));
+        // Lifted and seen 10 cm up, exactly under the gripper.
+        for k in 1..20 {
+            let z = 0.035 + 0.005 * k as f64;
+            net.update(&frame(
+                k,
+                tool_down(0.45, -0.15, z),
+                true,
+                vec![cube("c", 0.45, -0.15, z - 0.01)],
+            ));
+        }
+        let pose = net.snapshot().nodes["c"].world_from_node.translation.vector;
+        assert!(
+            (pose - Vector3::new(0.45, -0.15, 0.12)).norm() < 1e-9,
+            "{pose}"
+        );
+    }
+
+    #[test]
+    fn holding_with_a_dwell_waits_and_at_most_one_object_is_held() {
+        let mut config = config_without_filter();
+        config.is_holding.dwell_s = 0.1;
+        let mut net = SemanticNetwork::new(&cell(), &config);
+        // Two cubes side by side; the TCP is inside "b" only, 20 mm outside "a"'s box... but
+        // within the midpoint of "a" too: only the deepest one may be held.
+        let objects = || vec![cube("a", 0.45, 0.0, 0.025), cube("b", 0.45, 0.052, 0.025)];
+        let tcp = tool_down(0.45, 0.040, 0.03);
+        net.update(&frame(0, tcp, false, objects()));
+        let n = frames_until(
+            &mut net,
+            1,
+            |k| frame(k, tcp, true, objects()),
+            |n| {
+                n.snapshot()
+                    .triplets
+                    .iter()
+                    .any(|t| t.predicate == IS_HOLDING)
+            },
+        );
+        assert_eq!(n, Some(3));
+        let holding: Vec<_> = net
+            .snapshot()
+            .triplets
+            .into_iter()
+            .filter(|t| t.predicate == IS_HOLDING)
+            .collect();
+        assert_eq!(holding, vec![Triplet::binary(IS_HOLDING, "g", "b")]);
+    }
+
+    #[test]
+    fn a_stacked_cube_lifted_away_clears_is_stacked_on() {
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        let lower = cube("y", 0.45, -0.15, 0.025);
+        let upper = cube("r", 0.45, -0.15, 0.075);
+        net.update(&frame(0, away(), false, vec![lower.clone(), upper.clone()]));
+        assert!(has(&net, IS_STACKED_ON, "r", "y"));
+        assert!(!has1(&net, IS_CLEAR_FROM_TOP, "y"));
+        let grasp_pose = tool_down(0.45, -0.15, 0.08);
+        net.update(&frame(
+            1,
+            grasp_pose,
+            false,
+            vec![lower.clone(), upper.clone()],
+        ));
+        net.update(&frame(2, grasp_pose, true, vec![lower.clone()]));
+        assert!(has(&net, IS_HOLDING, "g", "r"));
+        assert!(!has(&net, IS_STACKED_ON, "r", "y"));
+        assert!(has1(&net, IS_CLEAR_FROM_TOP, "y"));
+        // Lift away and put it down on the table, off any spot.
+        for k in 3..40 {
+            let s = (k - 3) as f64 / 36.0;
+            net.update(&frame(
+                k,
+                tool_down(0.45, -0.15 - 0.2 * s, 0.08 + 0.1 * s),
+                true,
+                vec![lower.clone()],
+            ));
+        }
+        net.update(&frame(
+            40,
+            tool_down(0.45, -0.35, 0.03),
+            true,
+            vec![lower.clone()],
+        ));
+        net.update(&frame(
+            41,
+            tool_down(0.45, -0.35, 0.03),
+            false,
+            vec![lower.clone()],
+        ));
+        for k in 42..60 {
+            net.update(&frame(
+                k,
+                away(),
+                false,
+                vec![lower.clone(), cube("r", 0.45, -0.35, 0.025)],
+            ));
+        }
+        let s = net.snapshot();
+        assert!(!s.triplets.iter().any(|t| t.predicate == IS_STACKED_ON));
+        assert!(s.triplets.contains(&Triplet::unary(IS_CLEAR_FROM_TOP, "y")));
+        assert!(s
+            .triplets
+            .contains(&Triplet::binary(IS_OCCUPYING_SPOT, "y", "spot_a")));
+        assert!(!s
+            .triplets
+            .iter()
+            .any(|t| t.predicate == IS_OCCUPYING_SPOT && t.from == "r"));
+    }
+
+    #[test]
+    fn an_occluded_object_keeps_its_state_and_pose() {
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        let objects = vec![
+            cube("y", 0.45, -0.15, 0.025),
+            cube("r", 0.451, -0.151, 0.075),
+        ];
+        for k in 0..20 {
+            net.update(&frame(k, away(), false, objects.clone()));
+        }
+        let before = net.snapshot();
+        // The arm passes over the stack: nothing seen for 5 s, the gripper moving about.
+        for k in 20..170 {
+            let pose = tool_down(0.45, -0.15, 0.3 + 0.05 * (k as f64 * 0.1).sin());
+            net.update(&frame(k, pose, false, vec![]));
+        }
+        let mut after = net.snapshot();
+        after.nodes.get_mut("g").expect("gripper").world_from_node =
+            before.nodes["g"].world_from_node;
+        assert_eq!(after, before);
+    }
+
+    #[test]
+    fn bad_observations_are_skipped_without_panic() {
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        let mut nan = cube("c", 0.45, -0.15, 0.025);
+        nan.world_from_object.translation.vector.x = f64::NAN;
+        let clash = cube("spot_a", 0.45, -0.15, 0.025);
+        let gripper = cube("g", 0.45, -0.15, 0.025);
+        let mut unknown = cube("u", 0.45, 0.0, 0.025);
+        unknown.class = "pyramid".to_string();
+        let mut bad_gripper = away();
+        bad_gripper.translation.vector.y = f64::INFINITY;
+        let f = Frame {
+            t: f64::NAN,
+            world_from_gripper: bad_gripper,
+            gripper_closed: true,
+            objects: vec![nan, clash, gripper, unknown.clone(), unknown],
+            event: None,
+        };
+        net.update(&f);
+        net.update(&frame(0, away(), false, vec![]));
+        let s = net.snapshot();
+        assert_eq!(net.ignored_observations(), 4);
+        assert!(!s.nodes.contains_key("c"));
+        assert_eq!(s.nodes["spot_a"].kind, NodeKind::Spot);
+        assert_eq!(s.nodes["u"].class, "pyramid");
+        assert!(s.triplets.contains(&Triplet::unary("is_a_pyramid", "u")));
+        assert!(s.nodes.values().all(|n| n
+            .world_from_node
+            .translation
+            .vector
+            .iter()
+            .all(|v| v.is_finite())));
+        // An empty header works too.
+        let empty = Header {
+            gripper_id: "g".to_string(),
+            spots: vec![],
+            classes: BTreeMap::new(),
+            robot: None,
+        };
+        let mut net = SemanticNetwork::new(&empty, &NetworkConfig::builtin());
+        net.update(&frame(0, away(), true, vec![cube("x", 0.3, 0.0, 0.4)]));
+        assert!(
+            net.snapshot()
+                .triplets
+                .contains(&Triplet::binary(IS_HOLDING, "g", "x"))
+                || net
+                    .snapshot()
+                    .triplets
+                    .contains(&Triplet::unary(IS_GRIPPER_EMPTY, "g"))
+        );
+    }
+
+    #[test]
+    fn the_synthetic_grid_scene_grounds_as_built() {
+        let (header, frame) = crate::synthetic_grid_scene(100);
+        let mut net = SemanticNetwork::new(&header, &NetworkConfig::builtin());
+        net.update(&frame);
+        let s = net.snapshot();
+        let count = |p: &str| s.triplets.iter().filter(|t| t.predicate == p).count();
+        assert_eq!(count(IS_STACKED_ON), 100 / 3);
+        assert_eq!(count(IS_OCCUPYING_SPOT), 100 - 100 / 3);
+        assert_eq!(count(IS_SPOT_EMPTY), 0);
+        assert_eq!(count(IS_CLEAR_FROM_TOP), 100 - 100 / 3);
+        assert!(s
+            .triplets
+            .contains(&Triplet::binary(IS_STACKED_ON, "cube_2", "cube_1")));
+        assert_eq!(header.spots.len(), 100 - 100 / 3);
+    }
+
+    /// Counts frames (after the first) in which any triplet changed.
+    fn flips_over_static_scene(config: &NetworkConfig, frames: usize) -> (usize, Snapshot) {
+        let header = cell();
+        let mut camera = Camera::overhead(CameraNoise::default(), 2024);
+        let yellow = Pose::translation(0.45, -0.15, 0.025);
+        let red = Pose::translation(0.45, -0.15, 0.075);
+        // Green sits on spot_c's edge, its perceived centre exactly at the midpoint of the
+        // inside thresholds: 5 mm outside the footprint. Calibrate for the camera's static
+        // bias with a copy of the camera (same stream), so that the midpoint is where the
+        // perceived centre really is.
+        let c = &config.is_occupying_spot;
+        let target_x = 0.45 + 0.04 - (c.inside_enter_m + c.inside_leave_m) / 2.0;
+        let mut probe = camera.clone();
+        let draws: Vec<f64> = (0..4000)
+            .filter_map(|_| {
+                probe.observe(
+                    "green",
+                    "cube",
+                    &Pose::translation(target_x, 0.15, 0.025),
+                    false,
+                )
+            })
+            .map(|o| o.world_from_object.translation.x)
+            .collect();
+        let bias_x = draws.iter().sum::<f64>() / draws.len() as f64 - target_x;
+        let green = Pose::translation(target_x - bias_x, 0.15, 0.025);
+
+        let mut net = SemanticNetwork::new(&header, config);
+        let mut previous: Option<BTreeSet<Triplet>> = None;
+        let mut flips = 0;
+        for k in 0..frames {
+            let objects = [("yellow", &yellow), ("red", &red), ("green", &green)]
+                .into_iter()
+                .filter_map(|(id, pose)| camera.observe(id, "cube", pose, false))
+                .collect();
+            net.update(&frame(k, away(), false, objects));
+            let triplets = net.snapshot().triplets;
+            if previous.as_ref().is_some_and(|p| *p != triplets) {
+                flips += 1;
+            }
+            previous = Some(triplets);
+        }
+        (flips, net.snapshot())
+    }
+
+    #[test]
+    fn noise_static_scene_gives_zero_flips_with_hysteresis_and_flips_without() {
+        let (flips, last) = flips_over_static_scene(&NetworkConfig::default(), 10_000);
+        assert_eq!(flips, 0);
+        for t in [
+            Triplet::binary(IS_OCCUPYING_SPOT, "yellow", "spot_a"),
+            Triplet::binary(IS_STACKED_ON, "red", "yellow"),
+            Triplet::unary(IS_CLEAR_FROM_TOP, "red"),
+            Triplet::unary(IS_SPOT_EMPTY, "spot_b"),
+            Triplet::unary(IS_GRIPPER_EMPTY, "g"),
+        ] {
+            assert!(last.triplets.contains(&t), "{t:?}");
+        }
+        assert!(!last
+            .triplets
+            .contains(&Triplet::unary(IS_CLEAR_FROM_TOP, "yellow")));
+
+        let plain = NetworkConfig {
+            hysteresis: false,
+            ..NetworkConfig::default()
+        };
+        let (flips, _) = flips_over_static_scene(&plain, 10_000);
+        assert!(flips > 10, "plain thresholds flipped only {flips} times");
+    }
+
+    /// One perceived cube: id number, x, y, level (0 = on the table), occluded.
+    type ArbObject = (usize, f64, f64, usize, bool);
+    /// The gripper: x, y, z, closed.
+    type ArbGripper = (f64, f64, f64, bool);
+
+    /// A random frame of up to four cubes around the spots, some occluded, the gripper nearby.
+    fn arb_frame() -> impl Strategy<Value = (Vec<ArbObject>, ArbGripper)> {
+        let object = (
+            0usize..4,
+            0.38f64..0.52,
+            -0.22f64..0.22,
+            0usize..3,
+            any::<bool>(),
+        );
+        let gripper = (0.38f64..0.52, -0.22f64..0.22, 0.0f64..0.2, any::<bool>());
+        (prop::collection::vec(object, 0..5), gripper)
+    }
+
+    fn check_invariants(s: &Snapshot) -> Result<(), TestCaseError> {
+        fn with<'a>(s: &'a Snapshot, p: &'a str) -> impl Iterator<Item = &'a Triplet> + 'a {
+            s.triplets.iter().filter(move |t| t.predicate == p)
+        }
+        let of = |p: &'static str| with(s, p);
+        let holding: Vec<_> = of(IS_HOLDING).collect();
+        prop_assert!(holding.len() <= 1);
+        prop_assert_eq!(
+            holding.is_empty(),
+            s.triplets.contains(&Triplet::unary(IS_GRIPPER_EMPTY, "g"))
+        );
+        for (id, node) in &s.nodes {
+            match node.kind {
+                NodeKind::Spot => {
+                    let occupied = of(IS_OCCUPYING_SPOT).any(|t| &t.to == id);
+                    prop_assert_eq!(
+                        !occupied,
+                        s.triplets.contains(&Triplet::unary(IS_SPOT_EMPTY, id))
+                    );
+                }
+                NodeKind::Object => {
+                    let covered = of(IS_STACKED_ON).any(|t| &t.to == id);
+                    prop_assert_eq!(
+                        !covered,
+                        s.triplets.contains(&Triplet::unary(IS_CLEAR_FROM_TOP, id))
+                    );
+                    prop_assert!(s.triplets.contains(&Triplet::unary("is_an_object", id)));
+                }
+                _ => {}
+            }
+        }
+        for held in &holding {
+            prop_assert!(!of(IS_OCCUPYING_SPOT).any(|t| t.from == held.to));
+            prop_assert!(!of(IS_STACKED_ON).any(|t| t.from == held.to));
+        }
+        for t in &s.triplets {
+            prop_assert!(t.nodes().all(|n| s.nodes.contains_key(n)), "{:?}", t);
+            if t.predicate == IS_STACKED_ON {
+                prop_assert!(!t.is_unary());
+            }
+        }
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        #[test]
+        fn set_level_invariants_hold_in_every_frame(
+            frames in prop::collection::vec(arb_frame(), 1..40),
+            hysteresis in any::<bool>(),
+        ) {
+            let config = NetworkConfig { hysteresis, ..NetworkConfig::default() };
+            let mut net = SemanticNetwork::new(&cell(), &config);
+            let mut twin = SemanticNetwork::new(&cell(), &config);
+            for (k, (objects, (gx, gy, gz, closed))) in frames.iter().enumerate() {
+                let objects: Vec<ObjectObs> = objects
+                    .iter()
+                    .filter(|o| !o.4)
+                    .map(|&(id, x, y, level, _)| cube(&format!("c{id}"), x, y, 0.025 + CUBE * level as f64))
+                    .collect();
+                let f = frame(k, tool_down(*gx, *gy, *gz), *closed, objects);
+                net.update(&f);
+                twin.update(&f);
+                let s = net.snapshot();
+                check_invariants(&s)?;
+                prop_assert_eq!(&s, &twin.snapshot());
+            }
+        }
+    }
+}
