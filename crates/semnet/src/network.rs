@@ -6,7 +6,7 @@
 //! `is_spot_empty(s)` ⇔ no `is_occupying_spot(_, s)`, `is_gripper_empty(g)` ⇔ no
 //! `is_holding(g, _)`, `is_clear_from_top(o)` ⇔ no `is_stacked_on(_, o)`.
 //!
-//! Perception: each object's pose is filtered over its last observations (see [`crate::filter`]).
+//! Perception: each object's pose is filtered over its last observations (see `filter.rs`).
 //! An object missing from a frame keeps its last pose, so its predicates keep their state. A held
 //! object is filtered in the gripper's frame and follows the gripper, seen or not; an object held
 //! is neither occupying a spot nor stacked (its automata are cleared at the grasp).
