@@ -1,0 +1,76 @@
+//! `semskill learn`: recordings → domain.pddl, skills.drl, skills.json, written atomically.
+
+use crate::config;
+use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
+use crate::fsutil::replace_dir_atomically;
+use skill::library::Added;
+use skill::{learn_skill, Library};
+use std::path::{Path, PathBuf};
+
+pub fn run(
+    recordings: &[PathBuf],
+    out: &Path,
+    config_path: Option<&Path>,
+    domain_name: &str,
+) -> CmdResult {
+    let config = config::load(config_path).or_bad_input()?;
+    if !sensing::is_safe_identifier(domain_name) {
+        return Err(bad_input(format!(
+            "--domain-name: `{domain_name}` is not an identifier ([a-z][a-z0-9_]*)"
+        )));
+    }
+    let mut library = Library::new();
+    let mut vocabulary = None;
+    let mut report = Vec::new();
+    for path in recordings {
+        let read = super::read_recording(path, &config)?;
+        for warning in &read.warnings {
+            eprintln!("semskill: warning: {warning}");
+        }
+        for demo in &read.demonstrations {
+            let learned = learn_skill(demo, &read.vocabulary).or_bad_input()?;
+            let line = format!(
+                "{}:{}-{}",
+                path.display(),
+                demo.source.first_line,
+                demo.source.last_line
+            );
+            match library.add(learned) {
+                Added::Kept(name) => report.push(format!("  {name:<16} from {line}")),
+                Added::Pruned { duplicate_of } => report.push(format!(
+                    "  (pruned)         from {line}: same precondition and effects as `{duplicate_of}`"
+                )),
+            }
+        }
+        vocabulary.get_or_insert(read.vocabulary);
+    }
+    let vocabulary = vocabulary.unwrap_or_else(semnet::Vocabulary::table3);
+    if library.skills.is_empty() {
+        return Err(bad_input(
+            "no complete skill in the recordings (a skill is the frames from a `start` to a `stop` event)",
+        ));
+    }
+    let domain = skill::domain_from_library(&library, &vocabulary, domain_name).or_bad_input()?;
+    let domain_text = pddl::print_domain(&domain);
+    let programs = exec::skill_programs(&library).or_bad_input()?;
+    let drl = robotcode::drl::emit_module(&programs, &config.drl).or_bad_input()?;
+    let json = library.to_json_string();
+    replace_dir_atomically(
+        out,
+        &[
+            (PathBuf::from("domain.pddl"), domain_text.into_bytes()),
+            (PathBuf::from("skills.drl"), drl.into_bytes()),
+            (PathBuf::from("skills.json"), json.into_bytes()),
+        ],
+    )?;
+    println!(
+        "learned {} skill(s) from {} recording(s) into {}:",
+        library.skills.len(),
+        recordings.len(),
+        out.display()
+    );
+    for line in report {
+        println!("{line}");
+    }
+    Ok(Code::Success)
+}

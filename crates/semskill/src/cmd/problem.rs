@@ -1,0 +1,54 @@
+//! `semskill problem`: two scenes grounded through the semantic network → a PDDL problem.
+
+use crate::config;
+use crate::exit::{CmdResult, Code, OrBadInput};
+use crate::fsutil::write_file_atomically;
+use std::path::Path;
+
+pub fn run(
+    init: &Path,
+    goal: &Path,
+    domain_dir: Option<&Path>,
+    config_path: Option<&Path>,
+    output: &Path,
+) -> CmdResult {
+    let config = config::load(config_path).or_bad_input()?;
+    let (init_snapshot, vocabulary) = super::ground_scene(init, &config)?;
+    let (goal_snapshot, _) = super::ground_scene(goal, &config)?;
+    let domain = match domain_dir {
+        Some(dir) => {
+            let path = dir.join("domain.pddl");
+            let text = super::read_text(&path)?;
+            pddl::parse_domain(&text, &path.display().to_string()).or_bad_input()?
+        }
+        None => skill::domain_from_library(&skill::Library::new(), &vocabulary, "semskill")
+            .or_bad_input()?,
+    };
+    let name = format!("{}_to_{}", stem_identifier(init), stem_identifier(goal));
+    let problem = skill::problem_from_snapshots(
+        &init_snapshot,
+        &goal_snapshot,
+        &config.problem.goal_predicates,
+        &domain,
+        &vocabulary,
+        &name,
+    )
+    .or_bad_input()?;
+    write_file_atomically(output, pddl::print_problem(&problem).as_bytes())?;
+    println!(
+        "wrote {}: {} objects, {} initial atoms, {} goal atoms",
+        output.display(),
+        problem.objects.len(),
+        problem.init.len(),
+        problem.goal.len()
+    );
+    Ok(Code::Success)
+}
+
+fn stem_identifier(path: &Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    sensing::safe_identifier(&stem)
+}
