@@ -158,7 +158,7 @@ impl NetworkConfig {
 
     /// Checks that every threshold is finite, in range, and that each leave threshold is looser
     /// than its enter threshold. Returns (table, key, message) of the first problem.
-    fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
+    pub fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
         let f = &self.filter;
         if f.window == 0 || f.window > MAX_FILTER_WINDOW {
             return Err((
