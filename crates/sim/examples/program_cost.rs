@@ -19,33 +19,44 @@ fn tool_down_at(p: Vector3<f64>) -> Pose {
 fn visit(robot: &mut SimRobot, at: Vector3<f64>, close: bool) -> Result<(), String> {
     let above = at + Vector3::new(0.0, 0.0, 0.1);
     robot.move_linear(&tool_down_at(above), 0.25, 1.0, 1.0)?;
-    robot.move_linear(&tool_down_at(above - Vector3::new(0.0, 0.0, 0.05)), 0.1, 1.0, 1.0)?;
+    robot.move_linear(
+        &tool_down_at(above - Vector3::new(0.0, 0.0, 0.05)),
+        0.1,
+        1.0,
+        1.0,
+    )?;
     robot.move_linear(&tool_down_at(at), 0.05, 1.0, 0.5)?;
     robot.set_digital_output(true, 1, close)?;
     robot.wait(0.3)?;
-    robot.move_linear(&tool_down_at(above - Vector3::new(0.0, 0.0, 0.05)), 0.05, 1.0, 0.5)?;
+    robot.move_linear(
+        &tool_down_at(above - Vector3::new(0.0, 0.0, 0.05)),
+        0.05,
+        1.0,
+        0.5,
+    )?;
     robot.move_linear(&tool_down_at(above), 0.1, 1.0, 1.0)?;
     Ok(())
 }
 
+/// Ground truth stands in for perception here: this example measures the simulator only.
+fn pose(robot: &SimRobot, id: &str) -> Result<Vector3<f64>, String> {
+    robot
+        .world()
+        .object_pose(id)
+        .map(|p| p.translation.vector)
+        .ok_or_else(|| format!("no {id}"))
+}
+
 fn program(robot: &mut SimRobot) -> Result<(), String> {
-    let pose = |id: &str| {
-        robot
-            .world()
-            .object_pose(id)
-            .map(|p| p.translation.vector)
-            .ok_or_else(|| format!("no {id}"))
-    };
-    let red = pose("cube_red")?;
-    let yellow = pose("cube_yellow")?;
-    let c = Vector3::new(0.45, 0.15, 0.025);
+    let on_top = Vector3::new(0.0, 0.0, 0.052);
+    let red = pose(robot, "cube_red")?;
     visit(robot, red, true)?; // pick red
-    visit(robot, yellow + Vector3::new(0.0, 0.0, 0.052), false)?; // stack red on yellow
-    let red = pose("cube_red")?;
+    let yellow = pose(robot, "cube_yellow")?;
+    visit(robot, yellow + on_top, false)?; // stack red on yellow
+    let red = pose(robot, "cube_red")?;
     visit(robot, red, true)?; // unstack red
-    let green = pose("cube_green")?;
-    visit(robot, green + Vector3::new(0.0, 0.0, 0.052), false)?; // stack on green
-    let _ = c;
+    let green = pose(robot, "cube_green")?;
+    visit(robot, green + on_top, false)?; // stack red on green
     Ok(())
 }
 

@@ -450,6 +450,40 @@ mod tests {
         }
     }
 
+    fn run(seed: u64) -> (Vec<Frame>, Vec<(String, String, Pose)>) {
+        let mut r = SimRobot::new(&Cell::paper().expect("cell"), seed).expect("robot");
+        let g = r
+            .world()
+            .object_pose("cube_green")
+            .expect("g")
+            .translation
+            .vector;
+        r.move_linear(&tool_down_at(g.x, g.y, 0.1), 0.25, 1.5, 1.0)
+            .expect("over");
+        r.move_linear(&tool_down_at(g.x, g.y, g.z), 0.1, 1.5, 1.0)
+            .expect("down");
+        r.set_digital_output(true, 1, true).expect("close");
+        r.move_linear(&tool_down_at(g.x, g.y - 0.14, 0.1), 0.25, 1.5, 1.0)
+            .expect("carry");
+        r.move_linear(&tool_down_at(g.x, g.y - 0.145, 0.08), 0.1, 1.5, 1.0)
+            .expect("down");
+        r.set_digital_output(true, 1, false).expect("open");
+        r.wait(1.5).expect("wait");
+        (r.take_frames(), r.world().object_poses())
+    }
+
+    #[test]
+    fn execution_is_deterministic_for_a_seed() {
+        let (frames_a, poses_a) = run(3);
+        let (frames_b, poses_b) = run(3);
+        assert_eq!(frames_a, frames_b);
+        assert_eq!(poses_a, poses_b);
+        // Another seed: another camera noise, the same physics.
+        let (frames_c, poses_c) = run(4);
+        assert_ne!(frames_a, frames_c);
+        assert_eq!(poses_a, poses_c);
+    }
+
     #[test]
     fn descending_onto_a_cube_is_a_protective_stop() {
         let mut r = robot();

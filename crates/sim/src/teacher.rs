@@ -184,7 +184,10 @@ impl TeacherProfile {
                                 }
                                 let is_spot = spots.contains(target);
                                 if !is_spot && !state.iter().any(|p| &p.object == target) {
-                                    return Err(fail("release", format!("{target} is not on the table")));
+                                    return Err(fail(
+                                        "release",
+                                        format!("{target} is not on the table"),
+                                    ));
                                 }
                                 demo.push(if is_spot {
                                     SkillKind::Place
@@ -264,7 +267,9 @@ impl Session<'_> {
         let from = self.nominal;
         let distance = (to.translation.vector - from.translation.vector).norm();
         let turn = from.rotation.angle_to(&to.rotation);
-        let nominal = (distance / self.profile.hand_speed_m_per_s).max(turn / 1.5).max(0.4);
+        let nominal = (distance / self.profile.hand_speed_m_per_s)
+            .max(turn / 1.5)
+            .max(0.4);
         let duration = self.hand.tempo(nominal);
         let poses = self.hand.segment(&from, to, duration, self.rate_hz);
         self.nominal = *to;
@@ -495,7 +500,10 @@ pub fn record_teacher(cell: &Cell, profile: &TeacherProfile) -> Result<Recording
     if final_arrangement != profile.final_arrangement {
         return Err(session.fail(
             "end",
-            format!("left {:?}, meant {:?}", final_arrangement, profile.final_arrangement),
+            format!(
+                "left {:?}, meant {:?}",
+                final_arrangement, profile.final_arrangement
+            ),
         ));
     }
     let frames = session.perception.take_frames();
@@ -720,17 +728,34 @@ mod tests {
             .collect();
         assert_eq!(totals, [4, 6, 9, 6, 6, 6, 6, 4]);
         let first = counts(&teachers[0].skill_kinds(&cell).expect("#1"));
-        assert_eq!(first, [1, 1, 2, 0, 0], "pick, place, stack, stack; never unstack");
-        assert_eq!(counts(&teachers[5].skill_kinds(&cell).expect("#6")), [1, 1, 2, 2, 0]);
-        assert_eq!(counts(&teachers[7].skill_kinds(&cell).expect("#8")), [1, 1, 1, 1, 0]);
+        assert_eq!(
+            first,
+            [1, 1, 2, 0, 0],
+            "pick, place, stack, stack; never unstack"
+        );
+        assert_eq!(
+            counts(&teachers[5].skill_kinds(&cell).expect("#6")),
+            [1, 1, 2, 2, 0]
+        );
+        assert_eq!(
+            counts(&teachers[7].skill_kinds(&cell).expect("#8")),
+            [1, 1, 1, 1, 0]
+        );
         let seventh = counts(&teachers[6].skill_kinds(&cell).expect("#7"));
-        assert_eq!([seventh[0], seventh[2]], [0, 0], "Table 4's readable zeros for #7");
+        assert_eq!(
+            [seventh[0], seventh[2]],
+            [0, 0],
+            "Table 4's readable zeros for #7"
+        );
         // Some teachers demonstrate non-atomic skills.
-        assert!(teachers
-            .iter()
-            .any(|t| t.skill_kinds(&cell).is_ok_and(|k| k.contains(&SkillKind::NonAtomic))));
+        assert!(teachers.iter().any(|t| t
+            .skill_kinds(&cell)
+            .is_ok_and(|k| k.contains(&SkillKind::NonAtomic))));
         // Eight different arrangements, all valid in the cell.
-        let finals: BTreeSet<_> = teachers.iter().map(|t| t.final_arrangement.clone()).collect();
+        let finals: BTreeSet<_> = teachers
+            .iter()
+            .map(|t| t.final_arrangement.clone())
+            .collect();
         assert_eq!(finals.len(), 8);
         let seeds: BTreeSet<_> = teachers.iter().map(|t| t.seed).collect();
         assert_eq!(seeds.len(), 8);
@@ -806,8 +831,8 @@ mod tests {
         assert!((recording.demo_time_s - frames.last().expect("frames").t).abs() < 1e-12);
 
         let text = recording.to_jsonl().expect("jsonl");
-        let mut reader =
-            sensing::RecordingReader::from_reader("teacher8.jsonl", text.as_bytes()).expect("header");
+        let mut reader = sensing::RecordingReader::from_reader("teacher8.jsonl", text.as_bytes())
+            .expect("header");
         assert_eq!(reader.header(), &recording.header);
         let read: Vec<Frame> = reader
             .by_ref()

@@ -290,29 +290,39 @@ impl World {
             }
             return;
         };
-        let Some(object) = self.objects.get(held.index).cloned() else {
+        let Some((body, half)) = self.objects.get(held.index).map(|o| (o.body, o.half)) else {
             self.held = None;
             return;
         };
         let desired = self.world_from_tcp * held.tcp_from_object;
-        let (world_from_object, slip) = self.slip(&object, &desired);
-        let total_slip = held.slip_m + slip;
-        if total_slip > self.cell.config().gripper.finger_length_m {
-            // Slipped out of the fingers: it is free again.
-            self.release_held();
-            self.run_physics();
-            return;
-        }
-        self.held = Some(Held {
-            index: held.index,
-            tcp_from_object: self.world_from_tcp.inverse() * world_from_object,
-            slip_m: total_slip,
-        });
-        let current = from_rapier(self.physics.bodies[object.body].position());
-        let near = self.neighbours_near(held.index, &[current, world_from_object]);
+        let current = from_rapier(self.physics.bodies[body].position());
+        let near = self.neighbours_near(held.index, &[current, desired]);
+        let bottom = desired.translation.z - extent_along(&desired.rotation, &half).z;
+        let near_table = bottom < self.cell.config().table.surface_z_m + NEAR_MARGIN_M;
+        // Slipping needs something to press on: skip the contact queries in free space.
+        let world_from_object = if near.is_empty() && !near_table {
+            desired
+        } else {
+            let (world_from_object, slip) = self.slip(body, &half, &desired);
+            if slip > 0.0 {
+                let total_slip = held.slip_m + slip;
+                if total_slip > self.cell.config().gripper.finger_length_m {
+                    // Slipped out of the fingers: it is free again.
+                    self.release_held();
+                    self.run_physics();
+                    return;
+                }
+                self.held = Some(Held {
+                    index: held.index,
+                    tcp_from_object: self.world_from_tcp.inverse() * world_from_object,
+                    slip_m: total_slip,
+                });
+            }
+            world_from_object
+        };
         if near.is_empty() && self.all_asleep() {
-            if let Some(body) = self.physics.bodies.get_mut(object.body) {
-                body.set_position(to_rapier(&world_from_object), false);
+            if let Some(rb) = self.physics.bodies.get_mut(body) {
+                rb.set_position(to_rapier(&world_from_object), false);
             }
         } else {
             for i in near {
@@ -320,8 +330,8 @@ impl World {
                     self.physics.wake_up(o.body, true);
                 }
             }
-            if let Some(body) = self.physics.bodies.get_mut(object.body) {
-                body.set_next_kinematic_position(to_rapier(&world_from_object));
+            if let Some(rb) = self.physics.bodies.get_mut(body) {
+                rb.set_next_kinematic_position(to_rapier(&world_from_object));
             }
             self.run_physics();
         }
@@ -509,9 +519,9 @@ impl World {
 
     /// Moves `desired` back along the fingers (−tool z) out of anything it would press into ahead
     /// of it. Returns the corrected pose and the slip.
-    fn slip(&self, object: &SimObject, desired: &Pose) -> (Pose, f64) {
+    fn slip(&self, body: RigidBodyHandle, half: &[f64; 3], desired: &Pose) -> (Pose, f64) {
         let tool_z = self.world_from_tcp.rotation * Vector3::z();
-        let shape = Cuboid::new(DVec3::new(object.half[0], object.half[1], object.half[2]));
+        let shape = Cuboid::new(DVec3::new(half[0], half[1], half[2]));
         let mut pose = *desired;
         let mut total = 0.0;
         for _ in 0..4 {
@@ -521,7 +531,7 @@ impl World {
             others.extend(
                 self.objects
                     .iter()
-                    .filter(|o| o.body != object.body)
+                    .filter(|o| o.body != body)
                     .map(|o| o.collider),
             );
             for handle in others {
