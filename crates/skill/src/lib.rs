@@ -11,6 +11,7 @@ pub mod error;
 pub mod frame;
 pub mod library;
 pub mod lift;
+pub mod recording;
 pub mod segment;
 
 pub use domain::{domain_from_library, problem_from_snapshots};
@@ -19,6 +20,7 @@ pub use error::{Context, Error};
 pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
 pub use library::{learn_skill, Library, Skill, SkillKind};
 pub use lift::{LiftedAtom, LiftedSkill, Parameter};
+pub use recording::learn_recording;
 pub use segment::{
     segment_frames, Demonstration, NetworkStep, Segmented, Segmenter, Source, Unfinished, Waypoint,
 };
