@@ -72,10 +72,12 @@ pub fn parse(text: &str, source: &str) -> Result<Config> {
         };
         located(text, source, &field, &message)
     })?;
-    config
-        .drl
-        .validate()
-        .map_err(|e| located(text, source, "drl", &e.to_string()))?;
+    config.drl.validate().map_err(|e| match e {
+        robotcode::Error::Config { field, message } => {
+            located(text, source, &format!("drl.{field}"), &message)
+        }
+        other => located(text, source, "drl", &other.to_string()),
+    })?;
     if let Some(unknown) = config
         .problem
         .goal_predicates
