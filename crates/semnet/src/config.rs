@@ -5,7 +5,7 @@
 //! false when any measure passes its *leave* threshold for `dwell_s`. Enter thresholds are the
 //! strict ones, leave thresholds the loose ones, so that the band between them absorbs noise.
 //! The defaults (`config/default.toml`, documented value by value there and in
-//! `config/README.md`) are sized for the paper's cell seen by an overhead ArUco camera at 1 m
+//! `docs/configuration.md`) are sized for the paper's cell seen by an overhead ArUco camera at 1 m
 //! (ROBOT-LANGUAGES.md §8: σ ≈ 5 mm per frame along the ray ≈ world z, 0.3 mm across it, static
 //! bias up to ±10 mm along the ray and ±1 mm across it per object).
 
