@@ -5,4 +5,4 @@ pub mod error;
 pub mod program;
 
 pub use error::Error;
-pub use program::{bind_plan, skill_program, skill_programs};
+pub use program::{bind_plan, bind_plan_predicting, skill_program, skill_programs};

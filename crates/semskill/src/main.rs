@@ -118,6 +118,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    restore_sigpipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Learn {
@@ -183,5 +184,14 @@ fn main() -> ExitCode {
             eprintln!("semskill: error: {:#}", failure.error);
             ExitCode::from(failure.code as u8)
         }
+    }
+}
+
+/// `semskill … | head` must end quietly, as Unix tools do, not panic on a closed pipe.
+fn restore_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in main, before any thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

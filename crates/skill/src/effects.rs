@@ -1,6 +1,6 @@
 //! Effect sets Π⁺ Π⁻ Π⁼, nodes of interest and the ground precondition (METHOD.md §4–5).
 //!
-//! Two conventions, both documented in SKILLS-FORMAT.md:
+//! Two conventions, both documented in docs/skills-format.md:
 //! - **Symmetric predicates** (`PredicateInfo::symmetric`) are canonicalised before any set
 //!   operation: `p(a, b)` and `p(b, a)` become the one triplet whose `from` is the smaller id,
 //!   so a network that reports the pair in either order never produces a spurious add+delete.

@@ -1,6 +1,6 @@
 //! The skill library: one learned skill per demonstration, named, pruned, as `skills.json`.
 //!
-//! See `SKILLS-FORMAT.md` beside this crate for every field. Naming (from the decision-tree
+//! See `docs/skills-format.md` for every field. Naming (from the decision-tree
 //! branch and the classes of the nodes involved):
 //! - released onto a spot (branch 1a, n a spot: is_occupying_spot(o, n) ∈ Π⁺) → `place`. This
 //!   is how §8's "place o: A = world" and §7b's "place x on spot s: s at end" agree: placing on a
@@ -107,6 +107,15 @@ pub struct WaypointRecord {
     pub closed: bool,
 }
 
+/// Where a parameter's node was in the demonstration, in the world: at start (G_k) and at stop
+/// (G_{k+λ}). A program generator predicts where the skill leaves a moved node from these and
+/// the frame (`semskill program`); execution with re-perception does not need them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NodeMotion {
+    pub world_from_node_at_start: PoseRecord,
+    pub world_from_node_at_end: PoseRecord,
+}
+
 /// Where a skill came from.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct SourceRecord {
@@ -129,6 +138,8 @@ pub struct Skill {
     pub frame: FrameRecord,
     pub gripper_closed_at_start: bool,
     pub waypoints: Vec<WaypointRecord>,
+    /// Per parameter, in parameter order: where its node was at start and at stop.
+    pub motions: Vec<NodeMotion>,
     pub source: SourceRecord,
     pub duration_s: f64,
 }
@@ -253,6 +264,25 @@ pub fn learn_skill(demo: &Demonstration, vocab: &Vocabulary) -> Result<Skill, Er
             closed: w.closed,
         })
         .collect();
+    let motions: Vec<NodeMotion> = lifted
+        .parameters
+        .iter()
+        .map(|p| {
+            let pose_in = |g: &semnet::Snapshot| {
+                g.nodes
+                    .get(&p.bound_to)
+                    .map(|n| PoseRecord::from_pose(&n.world_from_node))
+            };
+            let missing = || Error::UnknownNode {
+                context: context.clone(),
+                node: p.bound_to.clone(),
+            };
+            Ok(NodeMotion {
+                world_from_node_at_start: pose_in(&demo.g_start).ok_or_else(missing)?,
+                world_from_node_at_end: pose_in(&demo.g_end).ok_or_else(missing)?,
+            })
+        })
+        .collect::<Result<_, Error>>()?;
     Ok(Skill {
         name: String::new(),
         kind: skill_kind(&choice.branch, &ground, vocab, [&demo.g_start, &demo.g_end]),
@@ -268,6 +298,7 @@ pub fn learn_skill(demo: &Demonstration, vocab: &Vocabulary) -> Result<Skill, Er
         },
         gripper_closed_at_start: demo.gripper_closed_at_start,
         waypoints,
+        motions,
         source: SourceRecord {
             recording: demo.source.recording.clone(),
             demonstration: demo.index,
@@ -523,6 +554,21 @@ impl Library {
             for (i, w) in skill.waypoints.iter().enumerate() {
                 w.frame_from_gripper
                     .check(&format!("waypoints[{i}]"))
+                    .map_err(bad)?;
+            }
+            if skill.motions.len() != skill.parameters.len() {
+                return Err(bad(format!(
+                    "motions: {} entries for {} parameters",
+                    skill.motions.len(),
+                    skill.parameters.len()
+                )));
+            }
+            for (i, m) in skill.motions.iter().enumerate() {
+                m.world_from_node_at_start
+                    .check(&format!("motions[{i}].world_from_node_at_start"))
+                    .map_err(bad)?;
+                m.world_from_node_at_end
+                    .check(&format!("motions[{i}].world_from_node_at_end"))
                     .map_err(bad)?;
             }
             if !skill.duration_s.is_finite() {

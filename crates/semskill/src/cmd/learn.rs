@@ -22,8 +22,10 @@ pub fn run(
     let mut library = Library::new();
     let mut vocabulary = None;
     let mut report = Vec::new();
+    let mut frames = 0;
     for path in recordings {
         let read = super::read_recording(path, &config)?;
+        frames += read.frames;
         for warning in &read.warnings {
             eprintln!("semskill: warning: {warning}");
         }
@@ -64,7 +66,7 @@ pub fn run(
         ],
     )?;
     println!(
-        "learned {} skill(s) from {} recording(s) into {}:",
+        "learned {} skill(s) from {} recording(s) ({frames} frames) into {}:",
         library.skills.len(),
         recordings.len(),
         out.display()

@@ -21,7 +21,7 @@ pub fn run(
     let plan =
         planner::plan::parse_plan(&plan_text, &plan_path.display().to_string()).or_bad_input()?;
     let (scene, _) = super::ground_scene(scene_path, &config)?;
-    let calls = exec::bind_plan(&plan, &library, &scene)
+    let calls = exec::bind_plan_predicting(&plan, &library, &scene)
         .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
         .or_bad_input()?;
     let programs = exec::skill_programs(&library).or_bad_input()?;
