@@ -6,6 +6,7 @@
 
 use crate::Error;
 use geom::Pose;
+use robotcode::drl::GripperWiring;
 use sensing::noise::{Camera, CameraNoise};
 use sensing::{ClassDecl, Header, SpotDecl};
 use serde::{Deserialize, Serialize};
@@ -96,18 +97,11 @@ pub struct GripperConfig {
     pub finger_thickness_m: f64,
     /// Minimum overlap of pads and object along tool z for a grasp to hold.
     pub min_grip_depth_m: f64,
-    pub wiring: WiringConfig,
-}
-
-/// Which digital output drives the gripper's valve (monostable: one output).
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct WiringConfig {
-    /// True: a flange output (`set_tool_digital_output`); false: a control box output.
-    pub tool_output: bool,
-    pub output: u8,
-    /// True when switching the output ON closes the gripper.
-    pub on_closes: bool,
+    /// Which digital output(s) drive the valve: robotcode's DRL wiring, so that the simulator
+    /// and the code generator read the same section (default: flange output 1, ON = close,
+    /// monostable).
+    #[serde(default)]
+    pub wiring: GripperWiring,
 }
 
 /// A spot: a place on the table with a rectangular footprint.
@@ -482,14 +476,9 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
             "longer than the fingers".into(),
         ));
     }
-    let max_output = if g.wiring.tool_output { 6 } else { 16 };
-    if g.wiring.output == 0 || g.wiring.output > max_output {
-        return Err((
-            "gripper.wiring.output".into(),
-            format!("must be 1…{max_output}, got {}", g.wiring.output),
-        ));
-    }
-
+    g.wiring
+        .validate()
+        .map_err(|e| ("gripper.wiring".to_string(), e.to_string()))?;
     let mut ids = BTreeSet::new();
     ids.insert(g.id.clone());
     for (i, s) in c.spots.iter().enumerate() {
@@ -632,6 +621,8 @@ mod tests {
         // The same layout as the synthetic scenes of `sensing`.
         assert_eq!(header, sensing::synth::paper_cell_header());
         assert_eq!(cell.config().camera.noise(), CameraNoise::default());
+        // Wired as robotcode's DRL defaults expect.
+        assert_eq!(cell.config().gripper.wiring, GripperWiring::default());
     }
 
     #[test]

@@ -23,6 +23,7 @@ use crate::perception::Perception;
 use crate::world::World;
 use crate::Error;
 use geom::Pose;
+use robotcode::drl::Valve;
 use robotcode::Controller;
 use sensing::synth::motion::interpolate;
 use sensing::{Frame, Header};
@@ -291,13 +292,31 @@ impl Controller for SimRobot {
                 "digital output {index} does not exist: {kind} outputs are 1…{max}"
             ));
         }
-        self.outputs.insert((tool, index), on);
+        let before = self.outputs.insert((tool, index), on);
         let wiring = self.world.cell().config().gripper.wiring.clone();
-        if wiring.tool_output == tool && wiring.output == index {
-            if on == wiring.on_closes {
-                self.world.close_gripper();
-            } else {
-                self.world.open_gripper();
+        if wiring.tool_output != tool {
+            return Ok(());
+        }
+        match wiring.valve {
+            Valve::Monostable => {
+                if index == wiring.output {
+                    if on == wiring.close_when_on {
+                        self.world.close_gripper();
+                    } else {
+                        self.world.open_gripper();
+                    }
+                }
+            }
+            Valve::Bistable => {
+                // A coil acts on its switch to the active level (a pulse's leading edge).
+                let active = wiring.close_when_on;
+                // Coils rest at the inactive level until first switched.
+                let switched_on = on == active && before.unwrap_or(!active) != active;
+                if switched_on && index == wiring.output {
+                    self.world.close_gripper();
+                } else if switched_on && index == wiring.open_output {
+                    self.world.open_gripper();
+                }
             }
         }
         Ok(())
@@ -482,6 +501,29 @@ mod tests {
         let (frames_c, poses_c) = run(4);
         assert_ne!(frames_a, frames_c);
         assert_eq!(poses_a, poses_c);
+    }
+
+    #[test]
+    fn a_bistable_valve_closes_and_opens_on_pulses_of_its_two_coils() {
+        let text = crate::cell::PAPER_CELL_TOML.replace(
+            "valve = \"monostable\"",
+            "valve = \"bistable\"\nopen_output = 2",
+        );
+        let cell = Cell::from_toml_str(&text, "bistable.toml").expect("cell");
+        let mut r = SimRobot::new(&cell, 1).expect("robot");
+        r.set_digital_output(true, 1, true).expect("close pulse on");
+        assert!(r.gripper_closed());
+        r.set_digital_output(true, 1, false)
+            .expect("close pulse off");
+        assert!(r.gripper_closed(), "a bistable valve holds its state");
+        r.set_digital_output(true, 2, true).expect("open pulse on");
+        assert!(!r.gripper_closed());
+        r.set_digital_output(true, 2, false)
+            .expect("open pulse off");
+        assert!(!r.gripper_closed());
+        // Control box outputs are not wired to the gripper.
+        r.set_digital_output(false, 1, true).expect("box output");
+        assert!(!r.gripper_closed());
     }
 
     #[test]
