@@ -90,6 +90,61 @@ impl SkillProgram {
     }
 }
 
+/// Checks names, frame index and poses of every skill, and that names are unique.
+///
+/// `check_name` is the backend's identifier rule; `literal` its pose literal (None when the
+/// pose cannot be written, e.g. not finite).
+pub(crate) fn validate_skills<T>(
+    skills: &[SkillProgram],
+    check_name: impl Fn(&str, &str) -> Result<(), crate::Error>,
+    literal: impl Fn(&Pose) -> Option<T>,
+) -> Result<(), crate::Error> {
+    use crate::Error;
+    let mut names = std::collections::BTreeSet::new();
+    for skill in skills {
+        check_name(&skill.name, "skill name")?;
+        if !names.insert(skill.name.as_str()) {
+            return Err(Error::Skill {
+                skill: skill.name.clone(),
+                message: "defined twice".to_string(),
+            });
+        }
+        let mut params = std::collections::BTreeSet::new();
+        for (index, param) in skill.params.iter().enumerate() {
+            check_name(
+                param,
+                &format!("parameter {index} of skill `{}`", skill.name),
+            )?;
+            if !params.insert(param.as_str()) {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!("parameter `{param}` appears twice"),
+                });
+            }
+        }
+        if let ProgramFrame::Param(index) = skill.frame {
+            if index >= skill.params.len() {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!(
+                        "frame is parameter {index}, but the skill has {} parameter(s)",
+                        skill.params.len()
+                    ),
+                });
+            }
+        }
+        for (index, waypoint) in skill.waypoints.iter().enumerate() {
+            if literal(&waypoint.frame_from_tcp).is_none() {
+                return Err(Error::Skill {
+                    skill: skill.name.clone(),
+                    message: format!("waypoint {index} is not a finite pose"),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

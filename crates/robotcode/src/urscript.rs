@@ -7,7 +7,6 @@
 //! (`set_standard_digital_out`, 0…7). URScript blocks end with `end`; indentation is cosmetic
 //! but emitted consistently (2 spaces, as PolyScope does).
 
-use std::collections::BTreeSet;
 use std::fmt::Write as _;
 
 use geom::{ur_from_pose, Pose};
@@ -132,52 +131,6 @@ fn check_name(name: &str, context: &str) -> Result<(), Error> {
     Ok(())
 }
 
-fn validate_skills(skills: &[SkillProgram]) -> Result<(), Error> {
-    let mut names = BTreeSet::new();
-    for skill in skills {
-        check_name(&skill.name, "skill name")?;
-        if !names.insert(skill.name.as_str()) {
-            return Err(Error::Skill {
-                skill: skill.name.clone(),
-                message: "defined twice".to_string(),
-            });
-        }
-        let mut params = BTreeSet::new();
-        for (index, param) in skill.params.iter().enumerate() {
-            check_name(
-                param,
-                &format!("parameter {index} of skill `{}`", skill.name),
-            )?;
-            if !params.insert(param.as_str()) {
-                return Err(Error::Skill {
-                    skill: skill.name.clone(),
-                    message: format!("parameter `{param}` appears twice"),
-                });
-            }
-        }
-        if let ProgramFrame::Param(index) = skill.frame {
-            if index >= skill.params.len() {
-                return Err(Error::Skill {
-                    skill: skill.name.clone(),
-                    message: format!(
-                        "frame is parameter {index}, but the skill has {} parameter(s)",
-                        skill.params.len()
-                    ),
-                });
-            }
-        }
-        for (index, waypoint) in skill.waypoints.iter().enumerate() {
-            if pose_literal(&waypoint.frame_from_tcp).is_none() {
-                return Err(Error::Skill {
-                    skill: skill.name.clone(),
-                    message: format!("waypoint {index} is not a finite pose"),
-                });
-            }
-        }
-    }
-    Ok(())
-}
-
 /// The definitions of the gripper helpers and every skill, indented by `indent`.
 fn write_definitions(
     out: &mut String,
@@ -288,7 +241,7 @@ fn header(out: &mut String, config: &UrConfig) {
 /// The gripper helpers and one `def … end` per skill, for inclusion in a URScript program.
 pub fn emit_module(skills: &[SkillProgram], config: &UrConfig) -> Result<String, Error> {
     config.validate()?;
-    validate_skills(skills)?;
+    crate::ir::validate_skills(skills, check_name, pose_literal)?;
     let mut out = String::new();
     header(&mut out, config);
     write_definitions(&mut out, skills, config, "")?;
@@ -306,7 +259,7 @@ pub fn emit_task_program(
     config: &UrConfig,
 ) -> Result<String, Error> {
     config.validate()?;
-    validate_skills(skills)?;
+    crate::ir::validate_skills(skills, check_name, pose_literal)?;
     let mut out = String::new();
     header(&mut out, config);
     out.push_str("def semskill_task():\n");
