@@ -139,6 +139,9 @@ pub struct CameraConfig {
     pub frame_rate_hz: f64,
     /// `world_from_camera`, OpenCV optical frame (z along the optical axis).
     pub pose: PoseConfig,
+    /// Seeds the camera's static errors (per-object bias): a property of the cell's one camera,
+    /// shared by every session in it; per-frame noise is seeded per session.
+    pub calibration_seed: u64,
     pub sigma_lateral_m: f64,
     pub sigma_depth_m: f64,
     pub sigma_yaw_rad: f64,

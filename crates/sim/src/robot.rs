@@ -99,8 +99,7 @@ impl SimRobot {
     /// The cell in its initial arrangement, the TCP at home, camera noise from `seed`.
     pub fn new(cell: &Cell, seed: u64) -> Result<SimRobot, Error> {
         let world = World::new(cell)?;
-        let camera = cell.config().camera.camera(seed);
-        let perception = Perception::new(camera, cell.config().camera.frame_rate_hz, &world);
+        let perception = Perception::new(cell, seed, &world);
         Ok(SimRobot {
             world,
             perception,
@@ -524,6 +523,42 @@ mod tests {
         // Control box outputs are not wired to the gripper.
         r.set_digital_output(false, 1, true).expect("box output");
         assert!(!r.gripper_closed());
+    }
+
+    #[test]
+    fn one_cell_one_camera_the_static_bias_is_shared_by_sessions() {
+        let cell = Cell::paper().expect("cell");
+        let mean_z = |seed: u64| {
+            let mut r = SimRobot::new(&cell, seed).expect("robot");
+            let zs: Vec<f64> = (0..400)
+                .filter_map(|_| {
+                    let (_, frame) = r.perceive_scene();
+                    frame
+                        .objects
+                        .iter()
+                        .find(|o| o.id == "cube_red")
+                        .map(|o| o.world_from_object.translation.z)
+                })
+                .collect();
+            let truth = r
+                .world()
+                .object_pose("cube_red")
+                .expect("red")
+                .translation
+                .z;
+            zs.iter().sum::<f64>() / zs.len() as f64 - truth
+        };
+        let (a, b) = (mean_z(1), mean_z(2));
+        assert!((a - b).abs() < 0.0015, "{a} vs {b}");
+        let camera = &cell.config().camera;
+        let (depth_bias, _) = camera
+            .camera(camera.calibration_seed)
+            .object_bias_m("cube_red");
+        // The overhead camera looks down: a bias along the ray lowers the perceived cube.
+        assert!(
+            (a + depth_bias).abs() < 0.0015,
+            "mean offset {a}, bias {depth_bias}"
+        );
     }
 
     #[test]

@@ -451,8 +451,7 @@ pub fn record_teacher(cell: &Cell, profile: &TeacherProfile) -> Result<Recording
     }
     let mut world = World::new(cell)?;
     world.set_arrangement(&profile.initial)?;
-    let camera = cell.config().camera.camera(profile.seed);
-    let mut perception = Perception::new(camera, cell.config().camera.frame_rate_hz, &world);
+    let mut perception = Perception::new(cell, profile.seed, &world);
     perception.restart(&world);
     let mut session = Session {
         profile,
