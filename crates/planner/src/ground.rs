@@ -641,7 +641,7 @@ impl<'n> Explorer<'n> {
         let norm = self.norm;
         let schema = &norm.schemas[s as usize];
         let n = schema.param_names.len();
-        let count = if n == 0 { found.len() } else { found.len() / n };
+        let count = found.len().checked_div(n).unwrap_or(found.len());
         let mut args_buf = Vec::new();
         for k in 0..count {
             let binding: &[u32] = if n == 0 {
@@ -1030,7 +1030,9 @@ fn build_task(norm: &Normalised, ex: &Explorer<'_>) -> Result<Grounded, Error> {
             init_true[c as usize] = true;
         }
     }
-    let mut operators: Vec<(u32, Box<[u32]>, Vec<u32>, Vec<u32>, Vec<u32>)> = Vec::new();
+    // (schema, args, pre, add, del)
+    type StripsOp = (u32, Box<[u32]>, Vec<u32>, Vec<u32>, Vec<u32>);
+    let mut operators: Vec<StripsOp> = Vec::new();
     for op in raw_ops {
         let mut pre = op.pre;
         let mut add = op.add;
@@ -1110,11 +1112,10 @@ fn build_task(norm: &Normalised, ex: &Explorer<'_>) -> Result<Grounded, Error> {
         };
         nf
     ];
-    for p in 0..npred {
+    for (p, rel) in ex.relations.iter().enumerate() {
         if norm.is_static[p] {
             continue;
         }
-        let rel = &ex.relations[p];
         for i in 0..rel.len() {
             let a = (offset[p] + i) as usize;
             let args = rel.tuple(i).to_vec();

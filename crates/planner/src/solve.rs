@@ -9,10 +9,13 @@ use pddl::{Domain, Problem};
 
 use crate::error::Error;
 use crate::ground::{ground, Explanation, Grounded};
-use crate::heuristic;
+use crate::heuristic::{self, RelaxedHeuristic, RelaxedKind};
 use crate::plan::{Plan, PlanStep};
 use crate::postprocess;
-use crate::search::{self, GreedyConfig, Limit, Outcome, SearchLimits, SearchStats};
+use crate::search::{self, EhcResult, GreedyConfig, Limit, Outcome, SearchLimits, SearchStats};
+
+/// Bound on one breadth-first phase of enforced hill-climbing before falling back.
+const EHC_PHASE_STATES: usize = 50_000;
 use crate::task::{OpId, Task};
 
 /// Satisficing (default) or cost-optimal search.
@@ -77,6 +80,8 @@ impl Solution {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SearchKind {
     Greedy(GreedyConfig),
+    /// Enforced hill-climbing, then greedy search if it fails.
+    EhcThenGreedy(GreedyConfig),
     Astar,
 }
 
@@ -92,6 +97,8 @@ pub struct Planner {
 /// Configuration names accepted by `Planner::from_config`.
 pub const CONFIGS: &[&str] = &[
     "lama-first",
+    "ff-ehc",
+    "lazy-greedy-ff-typed",
     "lazy-greedy-ff",
     "eager-greedy-ff",
     "gbfs-ff-nopref",
@@ -110,11 +117,25 @@ impl Planner {
                 lazy,
                 preferred,
                 boost: 1000,
+                type_based: false,
             })
         };
+        let typed = SearchKind::Greedy(GreedyConfig {
+            type_based: true,
+            ..GreedyConfig::default()
+        });
         let (search, heuristic, postprocess) = match name {
             "lama-first" | "default" => (greedy(true, true), "ff", true),
             "lazy-greedy-ff" => (greedy(true, true), "ff", false),
+            "lazy-greedy-ff-typed" => (typed, "ff", true),
+            "ff-ehc" => (
+                match greedy(true, true) {
+                    SearchKind::Greedy(c) => SearchKind::EhcThenGreedy(c),
+                    other => other,
+                },
+                "ff",
+                true,
+            ),
             "eager-greedy-ff" => (greedy(false, true), "ff", true),
             "gbfs-ff-nopref" => (greedy(false, false), "ff", true),
             "astar-lmcut" | "optimal" => (SearchKind::Astar, "lmcut", false),
@@ -167,6 +188,39 @@ impl Planner {
         match self.search {
             SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, limits),
             SearchKind::Astar => search::astar(task, h.as_mut(), limits),
+            SearchKind::EhcThenGreedy(config) => {
+                // The clock is read for the time limit only.
+                let start = Instant::now();
+                let mut ff = RelaxedHeuristic::new(task, RelaxedKind::Ff);
+                let mut stats = SearchStats::default();
+                match search::ehc(task, &mut ff, limits, EHC_PHASE_STATES, &mut stats) {
+                    EhcResult::Plan(plan) => Outcome::Plan(plan, stats),
+                    EhcResult::DeadEnd => Outcome::Unsolvable(
+                        Explanation {
+                            unreachable_goals: Vec::new(),
+                            text: "no plan exists: the goal is relaxed-unreachable from the initial state".into(),
+                        },
+                        stats,
+                    ),
+                    EhcResult::LimitReached(l) => Outcome::LimitReached(l, stats),
+                    EhcResult::Failed => {
+                        let rest = SearchLimits {
+                            time_limit: limits
+                                .time_limit
+                                .map(|t| t.saturating_sub(start.elapsed())),
+                            memory_limit_bytes: limits.memory_limit_bytes,
+                        };
+                        let outcome = search::greedy(task, h.as_mut(), config, rest);
+                        let mut total = stats;
+                        total.absorb(outcome.stats());
+                        match outcome {
+                            Outcome::Plan(p, _) => Outcome::Plan(p, total),
+                            Outcome::Unsolvable(e, _) => Outcome::Unsolvable(e, total),
+                            Outcome::LimitReached(l, _) => Outcome::LimitReached(l, total),
+                        }
+                    }
+                }
+            }
         }
     }
 

@@ -1,15 +1,13 @@
 //! Delete-relaxation heuristics h_add, h_max and h_FF (relaxed plan from h_add best
 //! supporters, as in Fast Downward's `ff`), plus blind search's heuristic.
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
-
 use super::Heuristic;
 use crate::state::{is_goal, test};
 use crate::task::{FactId, OpId, Task};
 
 const INF: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
+const MAX_COST: u32 = 1 << 20;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RelaxedKind {
@@ -32,7 +30,8 @@ pub struct RelaxedHeuristic<'t> {
     supporter: Vec<OpId>,
     unsat: Vec<u32>,
     op_cost: Vec<u32>,
-    heap: BinaryHeap<Reverse<(u32, FactId)>>,
+    /// Bucket queue on integer costs (unit operator costs): bucket c holds facts at cost c.
+    buckets: Vec<Vec<FactId>>,
     marked_fact: Vec<u32>,
     marked_op: Vec<u32>,
     stamp: u32,
@@ -79,7 +78,7 @@ impl<'t> RelaxedHeuristic<'t> {
             supporter: vec![NONE; nf],
             unsat: vec![0; no],
             op_cost: vec![0; no],
-            heap: BinaryHeap::new(),
+            buckets: Vec::new(),
             marked_fact: vec![0; nf],
             marked_op: vec![0; no],
             stamp: 0,
@@ -90,14 +89,25 @@ impl<'t> RelaxedHeuristic<'t> {
 
     #[inline]
     fn reach(&mut self, op: OpId, cost: u32) {
-        let c = cost.saturating_add(1);
+        // h_add sums can blow up on contrived tasks; capping keeps the bucket queue small and
+        // the pop order monotone (capped values only lose precision, never soundness of h_max).
+        let c = cost.saturating_add(1).min(MAX_COST);
         for &f in &self.task.operators[op as usize].add {
             if c < self.fact_cost[f as usize] {
                 self.fact_cost[f as usize] = c;
                 self.supporter[f as usize] = op;
-                self.heap.push(Reverse((c, f)));
+                self.push(c, f);
             }
         }
+    }
+
+    #[inline]
+    fn push(&mut self, c: u32, f: FactId) {
+        let c = c as usize;
+        if c >= self.buckets.len() {
+            self.buckets.resize_with(c + 1, Vec::new);
+        }
+        self.buckets[c].push(f);
     }
 
     /// Relaxed exploration from `state`; returns false if some goal is relaxed-unreachable.
@@ -106,7 +116,9 @@ impl<'t> RelaxedHeuristic<'t> {
         self.supporter.fill(NONE);
         self.unsat.copy_from_slice(&self.pre_count);
         self.op_cost.fill(0);
-        self.heap.clear();
+        for b in &mut self.buckets {
+            b.clear();
+        }
         for (w, &word) in state.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
@@ -114,7 +126,7 @@ impl<'t> RelaxedHeuristic<'t> {
                 bits &= bits - 1;
                 if (f as usize) < self.fact_cost.len() {
                     self.fact_cost[f as usize] = 0;
-                    self.heap.push(Reverse((0, f)));
+                    self.push(0, f);
                 }
             }
         }
@@ -131,7 +143,13 @@ impl<'t> RelaxedHeuristic<'t> {
         if goals_left == 0 {
             return true;
         }
-        while let Some(Reverse((c, f))) = self.heap.pop() {
+        let mut cur = 0usize;
+        while cur < self.buckets.len() {
+            let Some(f) = self.buckets[cur].pop() else {
+                cur += 1;
+                continue;
+            };
+            let c = cur as u32;
             if c > self.fact_cost[f as usize] {
                 continue;
             }
@@ -200,6 +218,25 @@ impl<'t> RelaxedHeuristic<'t> {
             p.sort_unstable();
         }
         count
+    }
+}
+
+impl RelaxedHeuristic<'_> {
+    /// FF's helpful actions for the state last evaluated with kind `Ff`: the operators of
+    /// `applicable` that add a subgoal of the relaxed plan's first layer (a marked fact one
+    /// step away). A superset of the preferred operators.
+    pub fn helpful_actions(&self, applicable: &[OpId], out: &mut Vec<OpId>) {
+        out.clear();
+        let stamp = self.stamp;
+        for &op in applicable {
+            let adds_subgoal = self.task.operators[op as usize]
+                .add
+                .iter()
+                .any(|&f| self.marked_fact[f as usize] == stamp && self.fact_cost[f as usize] == 1);
+            if adds_subgoal {
+                out.push(op);
+            }
+        }
     }
 }
 

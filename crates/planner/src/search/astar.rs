@@ -16,6 +16,9 @@ const NONE: u32 = u32::MAX;
 const UNKNOWN: u32 = u32::MAX;
 const DEAD: u32 = u32::MAX - 1;
 
+/// (f, h, insertion counter, state, g at insertion): ties on f go to lower h, then FIFO.
+type Entry = (u32, u32, u64, u32, u32);
+
 pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -> Outcome {
     let succgen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(task.num_facts());
@@ -23,8 +26,7 @@ pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -
     let mut parent_op: Vec<u32> = Vec::new();
     let mut g: Vec<u32> = Vec::new();
     let mut h: Vec<u32> = Vec::new();
-    // (f, h, insertion counter, state, g at insertion)
-    let mut open: BinaryHeap<Reverse<(u32, u32, u64, u32, u32)>> = BinaryHeap::new();
+    let mut open: BinaryHeap<Reverse<Entry>> = BinaryHeap::new();
     let mut counter = 0u64;
     let mut stats = SearchStats::default();
     let mut guard = LimitGuard::new(limits);

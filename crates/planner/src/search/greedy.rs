@@ -2,7 +2,7 @@
 //! alternation and boosting on progress, lazy (deferred) or eager evaluation. With lazy
 //! evaluation, h_FF and boost 1000 this is Fast Downward's lama-first minus landmarks.
 
-use super::open::BucketQueue;
+use super::open::{BucketQueue, TypeBuckets};
 use super::{exhausted, LimitGuard, Outcome, SearchLimits, SearchStats};
 use crate::heuristic::Heuristic;
 use crate::state::{apply_into, is_goal, pack, StateRegistry};
@@ -10,6 +10,8 @@ use crate::succgen::SuccessorGenerator;
 use crate::task::{OpId, Task};
 
 const NONE: u32 = u32::MAX;
+/// One pop in this many goes to the type-based queue, when it is enabled.
+const TYPED_SHARE: u64 = 8;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct GreedyConfig {
@@ -19,6 +21,8 @@ pub struct GreedyConfig {
     pub preferred: bool,
     /// Priority bonus of the preferred queue each time the best h improves.
     pub boost: u32,
+    /// Add a third, type-based exploration queue keyed by (h, g) to escape plateaus.
+    pub type_based: bool,
 }
 
 impl Default for GreedyConfig {
@@ -27,26 +31,45 @@ impl Default for GreedyConfig {
             lazy: true,
             preferred: true,
             boost: 1000,
+            type_based: false,
         }
     }
 }
 
 struct Queues {
     lists: [BucketQueue<(u32, OpId)>; 2],
-    priority: [i64; 2],
+    typed: Option<TypeBuckets<(u32, OpId)>>,
+    priority: [i64; 3],
+    pops: u64,
 }
 
 impl Queues {
     fn pop(&mut self) -> Option<(u32, OpId)> {
-        let choice = match (self.lists[0].is_empty(), self.lists[1].is_empty()) {
-            (true, true) => return None,
-            (false, true) => 0,
-            (true, false) => 1,
-            // Ties go to the first list, as in Fast Downward's alternation open list.
-            (false, false) => usize::from(self.priority[1] < self.priority[0]),
+        // The non-empty list with the lowest priority; ties go to the first list, as in
+        // Fast Downward's alternation open list.
+        self.pops += 1;
+        // Type-based exploration takes a fixed share of pops, outside the boosting regime
+        // (boosted preferred lists would otherwise starve it).
+        if self.pops % TYPED_SHARE == 0 {
+            if let Some(item) = self.typed.as_mut().and_then(TypeBuckets::pop) {
+                return Some(item);
+            }
+        }
+        let nonempty = [!self.lists[0].is_empty(), !self.lists[1].is_empty(), false];
+        let Some(choice) = (0..2)
+            .filter(|&i| nonempty[i])
+            .min_by_key(|&i| (self.priority[i], i))
+        else {
+            return self.typed.as_mut().and_then(TypeBuckets::pop);
         };
         self.priority[choice] += 1;
         self.lists[choice].pop().map(|(_, x)| x)
+    }
+
+    fn bytes(&self) -> usize {
+        self.lists[0].bytes()
+            + self.lists[1].bytes()
+            + self.typed.as_ref().map_or(0, TypeBuckets::bytes)
     }
 }
 
@@ -63,8 +86,13 @@ pub fn greedy(
     let mut parent_op: Vec<OpId> = Vec::new();
     let mut queues = Queues {
         lists: [BucketQueue::new(), BucketQueue::new()],
-        priority: [0, 0],
+        typed: config
+            .type_based
+            .then(|| TypeBuckets::new(0x9e37_79b9_7f4a_7c15)),
+        priority: [0, 0, 0],
+        pops: 0,
     };
+    let mut depth: Vec<u32> = Vec::new();
     let mut stats = SearchStats::default();
     let mut guard = LimitGuard::new(limits);
     let mut applicable = Vec::new();
@@ -78,11 +106,12 @@ pub fn greedy(
     let (init_id, _) = registry.insert(&init);
     parent.push(NONE);
     parent_op.push(NONE);
+    depth.push(0);
     // In eager mode, each state's own value; in lazy mode the next state to evaluate.
     let mut pending: Option<u32> = Some(init_id);
 
     let bytes = |registry: &StateRegistry, queues: &Queues, n: usize| {
-        registry.bytes() + n * 8 + queues.lists[0].bytes() + queues.lists[1].bytes()
+        registry.bytes() + n * 12 + queues.bytes()
     };
 
     loop {
@@ -108,6 +137,7 @@ pub fn greedy(
                     }
                     parent.push(p);
                     parent_op.push(op);
+                    depth.push(depth[p as usize] + 1);
                     (id, None)
                 } else {
                     // Eager entries carry the state itself (stored in `p`) with its value.
@@ -153,6 +183,9 @@ pub fn greedy(
                 if want_pref && is_preferred[op as usize] == stamp {
                     queues.lists[1].push(h, (sid, op));
                 }
+                if let Some(t) = queues.typed.as_mut() {
+                    t.push((h, depth[sid as usize] + 1), (sid, op));
+                }
             }
         } else {
             let state = registry.get(sid).to_vec();
@@ -165,6 +198,7 @@ pub fn greedy(
                 }
                 parent.push(sid);
                 parent_op.push(op);
+                depth.push(depth[sid as usize] + 1);
                 stats.evaluated += 1;
                 let Some(hs) = heuristic.evaluate(&succ, None) else {
                     continue;
@@ -177,6 +211,9 @@ pub fn greedy(
                 queues.lists[0].push(hs, (id, hs));
                 if want_pref && is_preferred[op as usize] == stamp {
                     queues.lists[1].push(hs, (id, hs));
+                }
+                if let Some(t) = queues.typed.as_mut() {
+                    t.push((hs, depth[id as usize]), (id, hs));
                 }
             }
         }

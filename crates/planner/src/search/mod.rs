@@ -1,15 +1,18 @@
 //! Search engines over the grounded task, chosen by name: `lazy-greedy` (greedy best-first with
 //! deferred evaluation, preferred operators and boosting, as in lama-first), `eager-greedy`,
+//! `ehc` (FF's enforced hill-climbing with helpful actions, incomplete: falls back to greedy),
 //! `astar` (with an admissible heuristic: optimal under unit costs).
 //!
 //! The clock is read only to enforce `SearchLimits`; decisions never depend on it, so a search
 //! that finishes within its limits returns the same plan every time.
 
 mod astar;
+mod ehc;
 mod greedy;
 mod open;
 
 pub use astar::astar;
+pub use ehc::{ehc, EhcResult};
 pub use greedy::{greedy, GreedyConfig};
 
 use std::time::{Duration, Instant};
@@ -58,6 +61,17 @@ pub enum Outcome {
     Plan(Vec<OpId>, SearchStats),
     Unsolvable(Explanation, SearchStats),
     LimitReached(Limit, SearchStats),
+}
+
+impl SearchStats {
+    /// Adds the effort of a later search phase (peaks take the maximum).
+    pub fn absorb(&mut self, other: &SearchStats) {
+        self.expanded += other.expanded;
+        self.generated += other.generated;
+        self.evaluated += other.evaluated;
+        self.peak_states = self.peak_states.max(other.peak_states);
+        self.approx_bytes = self.approx_bytes.max(other.approx_bytes);
+    }
 }
 
 impl Outcome {

@@ -1,0 +1,72 @@
+//! Optional: solves the first problems of each shared IPC benchmark suite and validates the
+//! plans. Runs only when the folder exists (`SEMSKILL_BENCHMARKS`, or `../shared/benchmarks`
+//! beside the checkout); a user's clone passes without it.
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use planner::bench::suite_problems;
+use planner::validate::{validate, Validation};
+use planner::{Engine, Options, SearchLimits, Status};
+
+fn benchmarks_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("SEMSKILL_BENCHMARKS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/benchmarks")
+        });
+    dir.is_dir().then_some(dir)
+}
+
+fn run(engine: Engine, per_suite: usize) {
+    let Some(root) = benchmarks_dir() else {
+        eprintln!("shared benchmarks not found: skipping");
+        return;
+    };
+    let mut suites: Vec<PathBuf> = std::fs::read_dir(&root)
+        .expect("readable benchmarks folder")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    suites.sort();
+    assert!(!suites.is_empty());
+    for suite in suites {
+        let problems = suite_problems(&suite).expect("suite layout");
+        for entry in problems.iter().take(per_suite) {
+            let dtext = std::fs::read_to_string(&entry.domain).expect("domain");
+            let ptext = std::fs::read_to_string(&entry.problem).expect("problem");
+            let domain = pddl::parse_domain(&dtext, "domain").expect("parses");
+            let problem = pddl::parse_problem(&ptext, "problem").expect("parses");
+            let options = Options {
+                engine,
+                limits: SearchLimits {
+                    time_limit: Some(Duration::from_secs(60)),
+                    memory_limit_bytes: None,
+                },
+            };
+            let solution = planner::solve(&domain, &problem, &options).expect("grounds");
+            let Status::Solved(plan) = &solution.status else {
+                panic!("{}: {:?}", entry.problem.display(), solution.status)
+            };
+            let verdict = validate(&domain, &problem, plan).expect("plan names the task");
+            assert_eq!(
+                verdict,
+                Validation::Valid {
+                    cost: plan.steps.len()
+                },
+                "{}",
+                entry.problem.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn first_problems_of_each_suite_are_solved_with_valid_plans() {
+    run(Engine::Satisficing, 3);
+}
+
+#[test]
+fn first_problems_of_each_suite_are_solved_optimally() {
+    run(Engine::Optimal, 1);
+}
