@@ -86,6 +86,8 @@ pub struct TeacherProfile {
     pub approach_height_m: f64,
     /// Gap left under a cube before releasing it, metres.
     pub release_clearance_m: f64,
+    /// How far below the cube's centre the TCP (between the fingertips) goes to grasp, metres.
+    pub grasp_depth_m: f64,
     /// Also presses waypoint at the grasp/release pose before toggling the gripper.
     pub waypoint_before_toggle: bool,
     /// Tremor, hesitations, tempo, aim error.
@@ -325,7 +327,8 @@ impl Session<'_> {
             .ok_or_else(|| self.fail(&action, "no such object"))?;
         let yaw = self.aligned_yaw(&world_from_object.rotation);
         let aim = self.hand.aim_offset();
-        let at = world_from_object.translation.vector + aim;
+        let at = world_from_object.translation.vector + aim
+            - Vector3::new(0.0, 0.0, self.profile.grasp_depth_m);
         let grasp_pose = Pose::from_parts(Translation3::from(at), tool_down(yaw));
         let above = Translation3::new(0.0, 0.0, self.profile.approach_height_m) * grasp_pose;
         self.reach(&above, &action)?;
@@ -555,6 +558,7 @@ pub fn paper_teachers() -> Vec<TeacherProfile> {
         idle_between_s: 6.0,
         approach_height_m: 0.10,
         release_clearance_m: 0.003,
+        grasp_depth_m: 0.003,
         waypoint_before_toggle: true,
         style: HumanStyle::default(),
         initial: flat.clone(),

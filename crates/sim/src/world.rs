@@ -841,6 +841,10 @@ mod tests {
         world.set_gripper_pose(&tool_down_at(p.x, p.y, p.z + 0.06));
         assert_eq!(world.close_gripper(), None);
         world.open_gripper();
+        // The fingertips 22 mm above the centre: 3 mm of pad on the cube is not a grip.
+        world.set_gripper_pose(&tool_down_at(p.x, p.y, p.z + 0.022));
+        assert_eq!(world.close_gripper(), None);
+        world.open_gripper();
         // Beside the cube (between spots): nothing between the fingers.
         world.set_gripper_pose(&tool_down_at(p.x, p.y + 0.075, p.z));
         assert_eq!(world.close_gripper(), None);
@@ -849,6 +853,11 @@ mod tests {
         world.set_gripper_pose(&tool_down_at(p.x + 0.03, p.y, p.z));
         assert_eq!(world.close_gripper(), None);
         world.open_gripper();
+        // 18 mm above: 7 mm of pad holds it.
+        world.set_gripper_pose(&tool_down_at(p.x, p.y, p.z + 0.018));
+        assert_eq!(world.close_gripper().as_deref(), Some("cube_red"));
+        world.open_gripper();
+        world.settle().expect("settles");
         // Around it, slightly off-centre: grasped and centred between the pads.
         world.set_gripper_pose(&tool_down_at(p.x, p.y + 0.01, p.z));
         assert_eq!(world.close_gripper().as_deref(), Some("cube_red"));
