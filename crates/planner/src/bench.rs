@@ -4,7 +4,8 @@
 //!
 //! Suite layouts: `domain.pddl` beside `p*.pddl` / `prob*.pddl` / any other `*.pddl`, or beside
 //! an `instances/` folder; a problem with its own domain file (`<stem>-domain.pddl`,
-//! `domain-<stem>.pddl` or `domain_<stem>.pddl`) uses that one.
+//! `domain-<stem>.pddl`, `domain_<stem>.pddl`, or the stem with `problem` replaced by `domain`)
+//! uses that one.
 
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -144,14 +145,18 @@ pub fn suite_problems(dir: &Path) -> Result<Vec<SuiteProblem>, SuiteError> {
             .to_string_lossy()
             .to_string();
         let parent = problem.parent().unwrap_or(dir);
-        let own = [
+        let mut candidates = vec![
             format!("{stem}-domain.pddl"),
             format!("domain-{stem}.pddl"),
             format!("domain_{stem}.pddl"),
-        ]
-        .into_iter()
-        .flat_map(|n| [parent.join(&n), dir.join(n)])
-        .find(|p| p.is_file());
+        ];
+        if stem.contains("problem") {
+            candidates.push(format!("{}.pddl", stem.replace("problem", "domain")));
+        }
+        let own = candidates
+            .into_iter()
+            .flat_map(|n| [parent.join(&n), dir.join(n)])
+            .find(|p| p.is_file());
         let domain = match own {
             Some(d) => d,
             None if shared_domain.is_file() => shared_domain.clone(),
@@ -305,6 +310,47 @@ mod tests {
                 "p1.pddl",
                 "p2.pddl",
                 "p10.pddl"
+            ]
+        );
+    }
+
+    #[test]
+    fn suites_pair_problems_with_shared_or_own_domains() {
+        let dir = std::env::temp_dir().join(format!("planner-suite-{}", std::process::id()));
+        let inst = dir.join("instances");
+        std::fs::create_dir_all(&inst).expect("temp dir");
+        for f in [
+            "domain.pddl",
+            "p2.pddl",
+            "p10.pddl",
+            "x-problem.pddl",
+            "x-domain.pddl",
+        ] {
+            std::fs::write(dir.join(f), "").expect("write");
+        }
+        std::fs::write(inst.join("instance-1.pddl"), "").expect("write");
+        let got: Vec<(String, String)> = suite_problems(&dir)
+            .expect("lists")
+            .iter()
+            .map(|p| {
+                let name = |x: &Path| {
+                    x.file_name()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .to_string()
+                };
+                (name(&p.problem), name(&p.domain))
+            })
+            .collect();
+        let _ = std::fs::remove_dir_all(&dir);
+        let pair = |a: &str, b: &str| (a.to_string(), b.to_string());
+        assert_eq!(
+            got,
+            vec![
+                pair("p2.pddl", "domain.pddl"),
+                pair("p10.pddl", "domain.pddl"),
+                pair("x-problem.pddl", "x-domain.pddl"),
+                pair("instance-1.pddl", "domain.pddl"),
             ]
         );
     }

@@ -143,12 +143,17 @@ impl<'t> RelaxedHeuristic<'t> {
         if goals_left == 0 {
             return true;
         }
+        // Buckets are processed in insertion (FIFO) order; pushes always go to later buckets
+        // (costs are at least 1), so a bucket does not grow while it is being read.
         let mut cur = 0usize;
+        let mut pos = 0usize;
         while cur < self.buckets.len() {
-            let Some(f) = self.buckets[cur].pop() else {
+            let Some(&f) = self.buckets[cur].get(pos) else {
                 cur += 1;
+                pos = 0;
                 continue;
             };
+            pos += 1;
             let c = cur as u32;
             if c > self.fact_cost[f as usize] {
                 continue;
