@@ -289,7 +289,7 @@ fn learn_bench(min: Duration) -> CmdResult<()> {
     println!(
         "learning one demonstration ({} frames, paper cell, pick of cube_yellow -> skill `{}`, {} waypoints):",
         frames.len(),
-        learned.name,
+        learned.kind.base_name().unwrap_or("other"),
         demo.waypoints.len()
     );
     println!(
@@ -609,7 +609,7 @@ fn run_theirs(entry: &SuiteProblem, command: &str, limit: Duration) -> CmdResult
     };
     let (status, solved, plan_length) = match (&run.ending, &plan) {
         (Ending::Exited(0), Some(text)) => ("solved".to_string(), true, Some(plan_steps(text))),
-        (Ending::Exited(0), None) => ("exit 0, no plan file".to_string(), false, None),
+        (Ending::Exited(0), None) => ("no plan file".to_string(), false, None),
         (ending, _) => (ending_status(*ending), false, None),
     };
     Ok(Outcome {
@@ -905,6 +905,7 @@ mod tests {
         );
         let (demo, vocabulary) = segment_in_memory(&header, &frames).unwrap();
         assert!(!demo.waypoints.is_empty());
-        assert!(skill::learn_skill(&demo, &vocabulary).is_ok());
+        let learned = skill::learn_skill(&demo, &vocabulary).unwrap();
+        assert_eq!(learned.kind, skill::SkillKind::Pick);
     }
 }

@@ -1,0 +1,249 @@
+//! End-to-end tests of `semskill bench` through the binary on tiny inputs: the report's shape
+//! and figures that do not depend on speed (coverage, plan lengths, statuses), never timings.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const DOMAIN: &str = "(define (domain tiny-blocks)
+  (:requirements :strips :typing)
+  (:types block)
+  (:predicates (on ?x - block ?y - block) (ontable ?x - block) (clear ?x - block)
+               (handempty) (holding ?x - block))
+  (:action pick-up :parameters (?x - block)
+    :precondition (and (clear ?x) (ontable ?x) (handempty))
+    :effect (and (not (ontable ?x)) (not (clear ?x)) (not (handempty)) (holding ?x)))
+  (:action put-down :parameters (?x - block)
+    :precondition (holding ?x)
+    :effect (and (not (holding ?x)) (clear ?x) (handempty) (ontable ?x)))
+  (:action stack :parameters (?x - block ?y - block)
+    :precondition (and (holding ?x) (clear ?y))
+    :effect (and (not (holding ?x)) (not (clear ?y)) (clear ?x) (handempty) (on ?x ?y)))
+  (:action unstack :parameters (?x - block ?y - block)
+    :precondition (and (on ?x ?y) (clear ?x) (handempty))
+    :effect (and (holding ?x) (clear ?y) (not (clear ?x)) (not (handempty)) (not (on ?x ?y)))))
+";
+
+/// Two blocks on the table; goal a on b: two steps.
+const P1: &str = "(define (problem p1) (:domain tiny-blocks) (:objects a b - block)
+  (:init (ontable a) (ontable b) (clear a) (clear b) (handempty))
+  (:goal (on a b)))";
+
+/// A tower c on b on a; goal the reverse tower: six steps at least.
+const P2: &str = "(define (problem p2) (:domain tiny-blocks) (:objects a b c - block)
+  (:init (ontable a) (on b a) (on c b) (clear c) (handempty))
+  (:goal (and (on a b) (on b c))))";
+
+/// A goal no plan reaches: stacking a on itself needs `holding a` and `clear a` together, which
+/// no reachable state has (relaxed reachability allows it, so the search has to prove it).
+const UNSOLVABLE: &str = "(define (problem p3) (:domain tiny-blocks) (:objects a - block)
+  (:init (ontable a) (clear a) (handempty))
+  (:goal (on a a)))";
+
+fn semskill(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_semskill"))
+        .args(args)
+        .output()
+        .expect("run semskill")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn suite(dir: &Path, problems: &[(&str, &str)]) {
+    std::fs::write(dir.join("domain.pddl"), DOMAIN).unwrap();
+    for (name, body) in problems {
+        std::fs::write(dir.join(name), body).unwrap();
+    }
+}
+
+fn row<'a>(out: &'a str, problem: &str) -> &'a str {
+    out.lines()
+        .find(|l| l.starts_with(problem))
+        .unwrap_or_else(|| panic!("no row for {problem} in:\n{out}"))
+}
+
+/// The whitespace-separated fields of a row, `|` separators dropped.
+fn fields(line: &str) -> Vec<&str> {
+    line.split_whitespace().filter(|f| *f != "|").collect()
+}
+
+#[test]
+fn core_reports_every_size_the_growth_and_the_learning_split() {
+    let run = semskill(&[
+        "bench",
+        "core",
+        "--sizes",
+        "3,6,12",
+        "--min-seconds",
+        "0.01",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let out = text(&run.stdout);
+    for objects in ["3", "6", "12"] {
+        let line = out
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(objects))
+            .unwrap_or_else(|| panic!("no row for {objects} objects:\n{out}"));
+        let numbers: Vec<f64> = line
+            .split_whitespace()
+            .map(|f| f.parse().expect("numeric row"))
+            .collect();
+        // objects, nodes (gripper + spots + objects), µs/update, updates/s.
+        assert_eq!(numbers.len(), 4, "{line}");
+        assert!(numbers[1] > numbers[0], "{line}");
+        assert!(numbers[2] > 0.0 && numbers[3] > 0.0, "{line}");
+    }
+    assert!(out.contains("3 -> 6 objects"), "{out}");
+    assert!(out.contains("6 -> 12 objects"), "{out}");
+    assert!(out.contains("linear x2, quadratic x4"), "{out}");
+    assert!(
+        out.contains("learning one demonstration (300 frames"),
+        "{out}"
+    );
+    assert!(out.contains("-> skill `pick`"), "{out}");
+    for part in [
+        "network updates",
+        "learner (learn_skill)",
+        "total per demonstration",
+    ] {
+        assert!(out.contains(part), "{part}: {out}");
+    }
+}
+
+#[test]
+fn core_refuses_a_zero_size() {
+    let run = semskill(&["bench", "core", "--sizes", "0"]);
+    assert_eq!(run.status.code(), Some(2));
+}
+
+#[test]
+fn planner_reports_each_problem_and_the_suite_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    suite(
+        dir.path(),
+        &[("p1.pddl", P1), ("p2.pddl", P2), ("p3.pddl", UNSOLVABLE)],
+    );
+    let run = semskill(&[
+        "bench",
+        "planner",
+        dir.path().to_str().unwrap(),
+        "--time-limit",
+        "30",
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let out = text(&run.stdout);
+    let p1 = fields(row(&out, "p1.pddl"));
+    // problem, status, time_s, pgs_s, search_s, length, expanded, peak_MB.
+    assert_eq!(p1.len(), 8, "{p1:?}");
+    assert_eq!(p1[1], "solved");
+    assert_eq!(p1[5], "2");
+    let p2 = fields(row(&out, "p2.pddl"));
+    assert_eq!(p2[1], "solved");
+    assert!(p2[5].parse::<usize>().unwrap() >= 6, "{p2:?}");
+    let p3 = fields(row(&out, "p3.pddl"));
+    assert_eq!(p3[1], "unsolvable");
+    assert_eq!(p3[5], "-");
+    assert!(
+        p1[7].parse::<f64>().unwrap() > 0.0,
+        "peak memory measured: {p1:?}"
+    );
+    assert!(out.contains("ours 2/3 solved"), "{out}");
+    assert!(!out.contains("theirs"), "{out}");
+}
+
+#[test]
+fn planner_vs_itself_agrees_on_coverage_and_plan_length() {
+    let dir = tempfile::tempdir().unwrap();
+    suite(dir.path(), &[("p1.pddl", P1), ("p2.pddl", P2)]);
+    let theirs = format!(
+        "{} plan --plan-file plan.txt",
+        env!("CARGO_BIN_EXE_semskill")
+    );
+    let run = semskill(&[
+        "bench",
+        "planner",
+        dir.path().to_str().unwrap(),
+        "--time-limit",
+        "30",
+        "--vs",
+        &theirs,
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let out = text(&run.stdout);
+    for problem in ["p1.pddl", "p2.pddl"] {
+        let f = fields(row(&out, problem));
+        // … ours (8 fields) | theirs status, time_s, length, peak_MB | ratio.
+        assert_eq!(f.len(), 13, "{f:?}");
+        assert_eq!(f[8], "solved", "{f:?}");
+        assert_eq!(f[5], f[10], "same planner, same plan length: {f:?}");
+        assert!(f[12].parse::<f64>().unwrap() > 0.0, "{f:?}");
+    }
+    assert!(out.contains("theirs 2/2 solved"), "{out}");
+    assert!(out.contains("both solve 2/2"), "{out}");
+    assert!(out.contains("plan length ours/theirs 1.00"), "{out}");
+}
+
+#[test]
+fn a_competitor_past_the_time_limit_is_killed_and_one_without_a_plan_is_unsolved() {
+    let dir = tempfile::tempdir().unwrap();
+    suite(dir.path(), &[("p1.pddl", P1)]);
+    let path = dir.path().to_str().unwrap();
+    // `#` makes the shell ignore the appended domain and problem paths.
+    let slow = semskill(&[
+        "bench",
+        "planner",
+        path,
+        "--time-limit",
+        "1",
+        "--vs",
+        "sleep 20 #",
+    ]);
+    assert_eq!(slow.status.code(), Some(0), "{}", text(&slow.stderr));
+    let out = text(&slow.stdout);
+    let line = row(&out, "p1.pddl");
+    assert!(line.contains("| time limit"), "{line}");
+    assert!(out.contains("theirs 0/1 solved"), "{out}");
+    assert!(out.contains("both solve 0/1"), "{out}");
+
+    let failing = semskill(&["bench", "planner", path, "--vs", "exit 12 #"]);
+    let out = text(&failing.stdout);
+    assert!(row(&out, "p1.pddl").contains("| exit 12"), "{out}");
+
+    let no_plan = semskill(&["bench", "planner", path, "--vs", "true"]);
+    let out = text(&no_plan.stdout);
+    assert!(row(&out, "p1.pddl").contains("| no plan file"), "{out}");
+}
+
+#[test]
+fn a_competitor_writing_sas_plan_is_counted_by_its_action_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    suite(dir.path(), &[("p1.pddl", P1)]);
+    let fake =
+        "printf '(pick-up a)\\n(stack a b)\\n(noop)\\n; cost = 3 (unit cost)\\n' > sas_plan #";
+    let run = semskill(&[
+        "bench",
+        "planner",
+        dir.path().to_str().unwrap(),
+        "--vs",
+        fake,
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let out = text(&run.stdout);
+    let f = fields(row(&out, "p1.pddl"));
+    assert_eq!(f[8], "solved", "{f:?}");
+    assert_eq!(f[10], "3", "{f:?}");
+    assert!(out.contains("plan length ours/theirs 0.67 (2/3)"), "{out}");
+}
+
+#[test]
+fn planner_refuses_a_folder_without_problems() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = semskill(&["bench", "planner", dir.path().to_str().unwrap()]);
+    assert_eq!(run.status.code(), Some(2));
+    assert!(
+        text(&run.stderr).contains("no problem files"),
+        "{}",
+        text(&run.stderr)
+    );
+}
