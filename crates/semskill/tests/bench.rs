@@ -203,6 +203,9 @@ fn a_competitor_past_the_time_limit_is_killed_and_one_without_a_plan_is_unsolved
     let out = text(&slow.stdout);
     let line = row(&out, "p1.pddl");
     assert!(line.contains("| time limit"), "{line}");
+    // The killed shell's descendants were never reaped: their memory is unknown (field 12, as
+    // the status "time limit" is two fields).
+    assert_eq!(fields(line)[12], "-", "{line}");
     assert!(out.contains("theirs 0/1 solved"), "{out}");
     assert!(out.contains("both solve 0/1"), "{out}");
 

@@ -484,7 +484,9 @@ struct Outcome {
     /// End-to-end wall time of the process (what a user waits for).
     wall: Duration,
     plan_length: Option<usize>,
-    max_rss_kb: u64,
+    /// None when unknown: a shell command killed at the limit leaves its descendants unreaped,
+    /// so their memory never reaches the figure.
+    max_rss_kb: Option<u64>,
     /// Ours only: the in-process figures.
     inner: Option<OneLine>,
 }
@@ -546,7 +548,7 @@ fn run_ours(entry: &SuiteProblem, options: &PlannerBench) -> CmdResult<Outcome> 
         solved,
         wall: run.wall,
         plan_length,
-        max_rss_kb: run.max_rss_kb,
+        max_rss_kb: Some(run.max_rss_kb),
         inner,
     })
 }
@@ -617,7 +619,7 @@ fn run_theirs(entry: &SuiteProblem, command: &str, limit: Duration) -> CmdResult
         solved,
         wall: run.wall,
         plan_length,
-        max_rss_kb: run.max_rss_kb,
+        max_rss_kb: (run.ending != Ending::TimedOut).then_some(run.max_rss_kb),
         inner: None,
     })
 }
@@ -642,8 +644,8 @@ impl Row {
     }
 }
 
-fn mb(kb: u64) -> f64 {
-    kb as f64 / 1024.0
+fn mb(kb: Option<u64>) -> String {
+    kb.map_or("-".to_string(), |kb| format!("{:.1}", kb as f64 / 1024.0))
 }
 
 fn short(status: &str, width: usize) -> String {
@@ -674,7 +676,7 @@ fn print_row(row: &Row, name_width: usize) {
     let inner = ours.inner.as_ref();
     let secs = |us: Option<u64>| us.map_or("-".to_string(), |us| format!("{:.4}", us as f64 / 1e6));
     print!(
-        "{:<name_width$} {:<12} {:>9.4} {:>9} {:>9} {:>7} {:>10} {:>8.1}",
+        "{:<name_width$} {:<12} {:>9.4} {:>9} {:>9} {:>7} {:>10} {:>8}",
         row.name,
         short(&ours.status, 12),
         ours.wall.as_secs_f64(),
@@ -686,7 +688,7 @@ fn print_row(row: &Row, name_width: usize) {
     );
     if let Some(theirs) = &row.theirs {
         print!(
-            " | {:<12} {:>9.4} {:>7} {:>8.1} | {:>8}",
+            " | {:<12} {:>9.4} {:>7} {:>8} | {:>8}",
             short(&theirs.status, 12),
             theirs.wall.as_secs_f64(),
             theirs
