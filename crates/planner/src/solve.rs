@@ -47,7 +47,9 @@ impl Timings {
     }
 }
 
-/// How a task ended.
+/// How a task ended. The command line maps these to Fast Downward's exit codes: `Solved` → 0,
+/// `Unsolvable` → 11 (explanation on stderr), `LimitReached` → 12; an `Error` from `solve` is
+/// bad input → 2.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Status {
     /// A plan; its cost is its length (unit costs).
