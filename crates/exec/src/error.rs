@@ -13,6 +13,24 @@ pub enum Error {
     /// The robot-code backend refused something.
     #[error(transparent)]
     RobotCode(#[from] robotcode::Error),
+    /// Learning a skill from a demonstration failed.
+    #[error(transparent)]
+    Skill(#[from] skill::Error),
+    /// The simulator refused something (cell, arrangement, teacher).
+    #[error("simulator: {0}")]
+    Sim(#[from] sim::Error),
+    /// The planner refused a domain or problem (bad input to it, never "no plan").
+    #[error("planner: {0}")]
+    Planner(#[from] planner::Error),
+    /// A generated PDDL text did not read back.
+    #[error("PDDL: {0}")]
+    Pddl(#[from] pddl::Error),
+    /// The DRL interpreter refused a program semskill generated: always a bug of semskill.
+    #[error("internal: the DRL interpreter refused the program of {context}: {source}")]
+    Interpreter {
+        context: String,
+        source: robotcode::Error,
+    },
     /// Anything else, with its context.
     #[error("{0}")]
     Other(String),

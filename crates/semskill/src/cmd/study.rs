@@ -1,11 +1,92 @@
-//! `semskill study`: the paper's study, simulated end to end.
+//! `semskill study`: the paper's study, simulated end to end; the report on stdout, DIR written
+//! atomically (report.json, teachers/, scenes/, problems/, plans/, programs/).
 
-use crate::exit::{CmdResult, Failure};
+use crate::exit::{bad_input, CmdResult, Code};
+use crate::fsutil::replace_dir_atomically;
+use exec::study::{Phase, Progress};
+use std::io::{IsTerminal, Write};
 use std::path::Path;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
-pub fn run(_out: &Path, _seed: u64, _teachers: usize) -> CmdResult {
-    Err(Failure {
-        code: crate::exit::Code::Internal,
-        error: anyhow::anyhow!("the simulated study is not available in this build yet"),
-    })
+/// Progress on stderr: a redrawn bar on a terminal, one line per finished phase otherwise.
+struct Reporter {
+    terminal: bool,
+    state: Mutex<(Option<Phase>, Instant)>,
+}
+
+impl Reporter {
+    fn new() -> Reporter {
+        Reporter {
+            terminal: std::io::stderr().is_terminal(),
+            state: Mutex::new((None, Instant::now())),
+        }
+    }
+
+    fn report(&self, p: Progress) {
+        let Ok(mut state) = self.state.lock() else {
+            return;
+        };
+        let mut err = std::io::stderr().lock();
+        if self.terminal {
+            let finished = p.done == p.total;
+            // Redraw at most 20 times a second, and always at a phase's start and end.
+            if state.0 == Some(p.phase)
+                && !finished
+                && p.done != 0
+                && state.1.elapsed() < Duration::from_millis(50)
+            {
+                return;
+            }
+            const WIDTH: usize = 30;
+            let filled = (WIDTH * p.done).checked_div(p.total).unwrap_or(WIDTH);
+            let _ = write!(
+                err,
+                "\r[{}{}] {:>3}/{:<3} {:<24}",
+                "#".repeat(filled),
+                " ".repeat(WIDTH - filled),
+                p.done,
+                p.total,
+                p.phase.name()
+            );
+            if finished {
+                let _ = writeln!(err);
+            }
+            let _ = err.flush();
+            *state = (Some(p.phase), Instant::now());
+        } else if p.done == p.total {
+            let _ = writeln!(
+                err,
+                "semskill: study: {} done ({})",
+                p.phase.name(),
+                p.total
+            );
+            *state = (Some(p.phase), Instant::now());
+        }
+    }
+}
+
+pub fn run(out: &Path, seed: u64, teachers: usize) -> CmdResult {
+    if !(1..=8).contains(&teachers) {
+        return Err(bad_input(format!(
+            "--teachers: {teachers} is not in 1..=8 (the study has eight teachers)"
+        )));
+    }
+    let config = exec::StudyConfig {
+        seed,
+        teachers,
+        ..exec::StudyConfig::default()
+    };
+    let reporter = Reporter::new();
+    let progress = |p: Progress| reporter.report(p);
+    // Whatever fails inside the study is a bug or a simulator fault, never the user's input.
+    let output = exec::run_study(&config, &progress).map_err(anyhow::Error::from)?;
+    replace_dir_atomically(out, &output.files)?;
+    print!("{}", output.report.to_table());
+    println!(
+        "\nwrote {} ({} files: report.json, teachers/, scenes/, problems/, plans/, programs/)",
+        out.display(),
+        output.files.len()
+    );
+    Ok(Code::Success)
 }

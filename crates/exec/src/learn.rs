@@ -1,0 +1,82 @@
+//! Learning from frames in memory: the semantic network and segmenter over a recording, then
+//! one skill per demonstration into a pruned library — what `semskill learn` does per file.
+
+use crate::error::Error;
+use semnet::{NetworkConfig, SemanticNetwork, Vocabulary};
+use sensing::{Frame, Header};
+use skill::library::Added;
+use skill::{learn_skill, Demonstration, Library, Segmenter};
+
+/// The demonstrations of one recording, the vocabulary its network grounds, and warnings.
+#[derive(Debug, Clone)]
+pub struct LearnedFrames {
+    pub demonstrations: Vec<Demonstration>,
+    pub vocabulary: Vocabulary,
+    /// E.g. a recording that ends inside a skill (that skill is dropped, the others kept).
+    pub warnings: Vec<String>,
+}
+
+/// Streams `frames` through a fresh semantic network and cuts them into demonstrations.
+///
+/// `name` names the recording in errors and in each demonstration's source; frame `i` is
+/// line `i + 2` (the header is line 1), as in a `semskill-demo` file.
+pub fn learn_frames<'a, I>(
+    name: &str,
+    header: &Header,
+    frames: I,
+    config: &NetworkConfig,
+) -> Result<LearnedFrames, Error>
+where
+    I: IntoIterator<Item = &'a Frame>,
+{
+    let mut network = SemanticNetwork::new(header, config);
+    let mut segmenter = Segmenter::new(name);
+    let mut demonstrations = Vec::new();
+    for (index, frame) in frames.into_iter().enumerate() {
+        let line = index + 2;
+        segmenter.before_update(line, frame, || network.snapshot())?;
+        network.update(frame);
+        if let Some(demo) = segmenter.after_update(line, frame, || network.snapshot())? {
+            demonstrations.push(demo);
+        }
+    }
+    let mut warnings = Vec::new();
+    if let Some(unfinished) = segmenter.finish() {
+        warnings.push(format!(
+            "{}:{}: event: the recording ends inside the skill started here; it is dropped, the {} complete skill(s) before it are kept",
+            name,
+            unfinished.start_line,
+            demonstrations.len()
+        ));
+    }
+    Ok(LearnedFrames {
+        demonstrations,
+        vocabulary: network.vocabulary(),
+        warnings,
+    })
+}
+
+/// What happened to one demonstration when it was added to the library.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LearnedSkill {
+    Kept(String),
+    Pruned { duplicate_of: String },
+}
+
+/// Learns every demonstration in order into `library`; one entry per demonstration.
+pub fn add_demonstrations(
+    library: &mut Library,
+    demonstrations: &[Demonstration],
+    vocabulary: &Vocabulary,
+) -> Result<Vec<LearnedSkill>, Error> {
+    demonstrations
+        .iter()
+        .map(|demo| {
+            let skill = learn_skill(demo, vocabulary)?;
+            Ok(match library.add(skill) {
+                Added::Kept(name) => LearnedSkill::Kept(name),
+                Added::Pruned { duplicate_of } => LearnedSkill::Pruned { duplicate_of },
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,395 @@
+//! The study's report: `report.json` (format `semskill-study`, version 1, documented in
+//! docs/study.md) and the Table-4-like text table printed by `semskill study`.
+
+use crate::run::Failure;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// `"format"` of report.json.
+pub const FORMAT: &str = "semskill-study";
+/// `"version"` of report.json.
+pub const VERSION: u32 = 1;
+
+/// The paper's result (METHOD.md §10): 419 of 448 runs solved.
+pub const PAPER_SOLVED: usize = 419;
+pub const PAPER_RUNS: usize = 448;
+
+/// Demonstrated skills by kind, as the teacher performed them.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
+pub struct KindCounts {
+    pub pick: usize,
+    pub place: usize,
+    pub stack: usize,
+    pub unstack: usize,
+    pub non_atomic: usize,
+    pub total: usize,
+}
+
+/// One learned skill of a teacher's library.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LearnedSkillRow {
+    pub name: String,
+    /// `pick`, `place`, `stack`, `unstack`, `pick_and_place` or `other` (skills.json's kind).
+    pub kind: String,
+    pub parameters: usize,
+    pub waypoints: usize,
+}
+
+/// Problems that fail for want of the same skills.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct MissingSkills {
+    /// Atomic kinds the domain lacks whose addition makes these problems solvable.
+    pub kinds: Vec<String>,
+    /// Problem ids `I_J`.
+    pub problems: Vec<String>,
+    /// `27 problems need a skill that unstacks a cube: demonstrate it`.
+    pub message: String,
+}
+
+/// One teacher (volunteer): what was demonstrated, learned, planned and executed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TeacherRow {
+    /// 1-based, as Table 4.
+    pub teacher: u32,
+    pub demonstrated: KindCounts,
+    /// Length of the recording, seconds.
+    pub demo_time_s: f64,
+    pub frames: usize,
+    /// The arrangement left at the end: `spot_a:[cube_yellow,cube_red] spot_b:[] …`.
+    pub arrangement: String,
+    pub skills: Vec<LearnedSkillRow>,
+    /// Demonstrations pruned as duplicates of a kept skill.
+    pub pruned: usize,
+    /// Warnings of learning (e.g. a skill left open at the end).
+    pub warnings: Vec<String>,
+    /// Problems planned against this teacher's domain.
+    pub problems: usize,
+    /// Problems with a plan.
+    pub planned: usize,
+    /// Problems whose plan was executed in the simulator to the goal.
+    pub executed: usize,
+    /// Failed problems grouped by the skills that would solve them.
+    pub missing_skills: Vec<MissingSkills>,
+}
+
+/// One problem: arrangement I as init, arrangement J as goal.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProblemRow {
+    /// `I_J`.
+    pub id: String,
+    pub init_teacher: u32,
+    pub goal_teacher: u32,
+    pub init: String,
+    pub goal: String,
+    /// Goal atoms, `(is_stacked_on cube_red cube_yellow)`.
+    pub goal_atoms: Vec<String>,
+}
+
+/// Planning of one problem against one domain.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanRow {
+    /// `solved`, `unsolvable`, `limit` (time or memory limit) or `error` (the planner refused).
+    pub status: String,
+    /// Plan length (0 unless solved).
+    pub steps: usize,
+    /// Goal atoms no skill of the domain can reach (relaxed reachability); may be empty for an
+    /// unsolvable problem whose atoms are each reachable but not together.
+    pub unreachable_goals: Vec<String>,
+    /// The planner's explanation or message; empty when solved.
+    pub explanation: String,
+    /// Atomic skill kinds whose addition (learned by another teacher) makes the problem
+    /// solvable; empty when solved or when no such set was found.
+    pub needs: Vec<String>,
+    pub expanded: u64,
+    /// Wall time of this planner call, milliseconds (varies between runs).
+    pub time_ms: f64,
+}
+
+/// Execution of one plan in the simulator.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExecutionRow {
+    /// Every step's effects and the goal were observed.
+    pub reached: bool,
+    pub steps_run: usize,
+    pub sim_time_s: f64,
+    pub failure: Option<Failure>,
+}
+
+/// One of the N·(N² − N) runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRow {
+    pub teacher: u32,
+    pub problem: String,
+    pub plan: PlanRow,
+    /// Absent when there was no plan.
+    pub execution: Option<ExecutionRow>,
+}
+
+/// Overall figures.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Totals {
+    pub runs: usize,
+    pub planned: usize,
+    pub planned_rate: f64,
+    pub executed: usize,
+    /// Executed to the goal, of all runs.
+    pub executed_rate: f64,
+    /// Runs without a plan that adding missing atomic skills would solve.
+    pub lost_to_missing_skills: usize,
+    /// Runs without a plan for any other reason.
+    pub lost_otherwise: usize,
+    /// Runs with a plan whose execution failed.
+    pub execution_failures: usize,
+}
+
+/// The paper's figures beside ours.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PaperRow {
+    pub runs: usize,
+    pub planned: usize,
+    pub planned_rate: f64,
+    pub note: String,
+}
+
+/// Wall time of each phase, seconds (the only fields that vary between runs of a seed, with
+/// the plans' `time_ms`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Timings {
+    pub record_s: f64,
+    pub learn_s: f64,
+    pub problems_s: f64,
+    pub plan_s: f64,
+    pub execute_s: f64,
+    pub total_s: f64,
+}
+
+/// report.json.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    pub format: String,
+    pub version: u32,
+    pub seed: u64,
+    pub teachers: Vec<TeacherRow>,
+    pub problems: Vec<ProblemRow>,
+    pub runs: Vec<RunRow>,
+    pub totals: Totals,
+    pub paper: PaperRow,
+    pub timings: Timings,
+}
+
+/// A rate as a fraction (0 for an empty denominator).
+pub fn rate(part: usize, whole: usize) -> f64 {
+    if whole == 0 {
+        0.0
+    } else {
+        part as f64 / whole as f64
+    }
+}
+
+/// `m:ss`.
+pub fn minutes_seconds(seconds: f64) -> String {
+    let total = seconds.max(0.0).round() as u64;
+    format!("{}:{:02}", total / 60, total % 60)
+}
+
+fn percent(part: usize, whole: usize) -> String {
+    format!("{:.1} %", 100.0 * rate(part, whole))
+}
+
+/// What a skill of an atomic kind does, for "N problems need a skill that …".
+pub fn kind_phrase(kind: &str) -> &'static str {
+    match kind {
+        "pick" => "picks a cube up from a spot",
+        "place" => "places a held cube on a spot",
+        "stack" => "stacks a held cube on another",
+        "unstack" => "unstacks a cube",
+        _ => "does something no skill does",
+    }
+}
+
+/// [`kind_phrase`] after a plural subject ("skills that pick … and unstack …").
+fn kind_phrase_plural(kind: &str) -> String {
+    let phrase = kind_phrase(kind);
+    match phrase.split_once(' ') {
+        Some((verb, rest)) if verb.ends_with('s') => format!("{} {rest}", &verb[..verb.len() - 1]),
+        _ => phrase.to_string(),
+    }
+}
+
+/// `N problems need a skill that unstacks a cube: demonstrate it`.
+pub fn missing_message(count: usize, kinds: &[String]) -> String {
+    let noun = if count == 1 {
+        "problem needs"
+    } else {
+        "problems need"
+    };
+    match kinds {
+        [one] => format!(
+            "{count} {noun} a skill that {}: demonstrate it",
+            kind_phrase(one)
+        ),
+        many => format!(
+            "{count} {noun} skills that {}: demonstrate them",
+            many.iter()
+                .map(|k| kind_phrase_plural(k))
+                .collect::<Vec<_>>()
+                .join(" and ")
+        ),
+    }
+}
+
+impl Report {
+    /// report.json text (pretty, a final newline).
+    pub fn to_json(&self) -> String {
+        // Plain structs of strings, numbers and vectors always serialise.
+        let mut text = serde_json::to_string_pretty(self).unwrap_or_default();
+        text.push('\n');
+        text
+    }
+
+    /// The Table-4-like text printed by `semskill study`.
+    pub fn to_table(&self) -> String {
+        let mut out = String::new();
+        let problems = self.problems.len();
+        let _ = writeln!(
+            out,
+            "semskill study (seed {}): {} teacher(s), {} problem(s), {} run(s)",
+            self.seed,
+            self.teachers.len(),
+            problems,
+            self.totals.runs
+        );
+        out.push('\n');
+        let _ = writeln!(
+            out,
+            "teacher  skills  pick place stack unstack non-atomic  demo time  planned  executed"
+        );
+        for t in &self.teachers {
+            let d = &t.demonstrated;
+            let _ = writeln!(
+                out,
+                "#{:<7} {:>6}  {:>4} {:>5} {:>5} {:>7} {:>10}  {:>9}  {:>7}  {:>8}",
+                t.teacher,
+                d.total,
+                d.pick,
+                d.place,
+                d.stack,
+                d.unstack,
+                d.non_atomic,
+                minutes_seconds(t.demo_time_s),
+                format!("{}/{}", t.planned, t.problems),
+                format!("{}/{}", t.executed, t.problems),
+            );
+        }
+        let s = &self.totals;
+        let _ = writeln!(
+            out,
+            "{:<62}  {:>7}  {:>8}",
+            "all",
+            format!("{}/{}", s.planned, s.runs),
+            format!("{}/{}", s.executed, s.runs)
+        );
+        out.push('\n');
+        let _ = writeln!(
+            out,
+            "planned:  {}/{} runs ({}); the paper: {}/{} ({}) {}",
+            s.planned,
+            s.runs,
+            percent(s.planned, s.runs),
+            self.paper.planned,
+            self.paper.runs,
+            percent(self.paper.planned, self.paper.runs),
+            self.paper.note
+        );
+        let _ = writeln!(
+            out,
+            "          lost to missing skills: {} run(s) ({} of all runs); lost otherwise: {}",
+            s.lost_to_missing_skills,
+            percent(s.lost_to_missing_skills, s.runs),
+            s.lost_otherwise
+        );
+        let _ = writeln!(
+            out,
+            "executed: {}/{} runs to the goal ({}), {} of the {} plans ({}); the paper could not show this figure",
+            s.executed,
+            s.runs,
+            percent(s.executed, s.runs),
+            s.executed,
+            s.planned,
+            percent(s.executed, s.planned)
+        );
+        let failures = self.failure_lines();
+        if !failures.is_empty() {
+            out.push('\n');
+            out.push_str("failures:\n");
+            for line in failures {
+                let _ = writeln!(out, "  {line}");
+            }
+        }
+        let t = &self.timings;
+        out.push('\n');
+        let _ = writeln!(
+            out,
+            "time: record {:.2} s, learn {:.3} s, problems {:.2} s, plan {:.3} s, execute {:.2} s; total {:.2} s",
+            t.record_s, t.learn_s, t.problems_s, t.plan_s, t.execute_s, t.total_s
+        );
+        out
+    }
+
+    /// Per teacher: missing-skill summaries, other planning failures and execution failures.
+    fn failure_lines(&self) -> Vec<String> {
+        let mut lines = Vec::new();
+        for t in &self.teachers {
+            for m in &t.missing_skills {
+                lines.push(format!("teacher #{}: {}", t.teacher, m.message));
+                lines.push(format!("    problems {}", m.problems.join(", ")));
+            }
+            for run in self.runs.iter().filter(|r| r.teacher == t.teacher) {
+                let p = &run.plan;
+                if p.status != "solved" && p.needs.is_empty() {
+                    let why = if p.unreachable_goals.is_empty() {
+                        p.explanation.lines().next().unwrap_or("").to_string()
+                    } else {
+                        format!("no skill reaches {}", p.unreachable_goals.join(", "))
+                    };
+                    lines.push(format!(
+                        "teacher #{}: problem {}: no plan ({}): {why}",
+                        t.teacher, run.problem, p.status
+                    ));
+                }
+                if let Some(ExecutionRow {
+                    failure: Some(f), ..
+                }) = &run.execution
+                {
+                    lines.push(format!(
+                        "teacher #{}: problem {}: execution: {}",
+                        t.teacher, run.problem, f.message
+                    ));
+                }
+            }
+        }
+        lines
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn times_and_messages_read_as_the_paper_writes_them() {
+        assert_eq!(minutes_seconds(234.0), "3:54");
+        assert_eq!(minutes_seconds(59.6), "1:00");
+        assert_eq!(minutes_seconds(-3.0), "0:00");
+        assert_eq!(
+            missing_message(27, &["unstack".to_string()]),
+            "27 problems need a skill that unstacks a cube: demonstrate it"
+        );
+        assert_eq!(
+            missing_message(1, &["pick".to_string(), "stack".to_string()]),
+            "1 problem needs skills that pick a cube up from a spot and stack a held cube on another: demonstrate them"
+        );
+        assert_eq!(rate(1, 0), 0.0);
+        assert!((rate(419, 448) - 0.935).abs() < 1e-3);
+    }
+}

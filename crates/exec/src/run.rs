@@ -1,0 +1,406 @@
+//! Executing a plan in the simulated cell, one skill at a time, with re-perception between skills.
+//!
+//! Per step: the semantic network (fed only with the camera frames the robot recorded) gives a
+//! snapshot → the step's arguments are bound to the perceived world poses → the module plus that
+//! one call runs through the strict DRL interpreter on the simulated robot → the world settles
+//! while the camera keeps recording → the skill's add list, grounded with the step's arguments,
+//! must be observed and its delete list must not. The first mismatch stops the run and is
+//! returned as the outcome; at the end the goal atoms must be observed. Nothing is ever ignored:
+//! a run either reaches the goal or names what was not observed.
+
+use crate::error::Error;
+use crate::program::{bind_plan, skill_programs};
+use planner::plan::{Plan, PlanStep};
+use robotcode::{Controller, DrlConfig, TaskCall};
+use semnet::{NetworkConfig, SemanticNetwork, Snapshot, Vocabulary};
+use sim::{Arrangement, Cell, SimRobot};
+use skill::{Library, LiftedAtom};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// How a run perceives and drives the cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    pub network: NetworkConfig,
+    pub drl: DrlConfig,
+    /// Camera time before the first skill (the network's filters fill), seconds.
+    pub idle_s: f64,
+    /// Camera time after each skill before its effects are checked (cubes settle), seconds.
+    pub settle_s: f64,
+}
+
+impl Default for RunOptions {
+    fn default() -> RunOptions {
+        RunOptions {
+            network: NetworkConfig::default(),
+            drl: DrlConfig::default(),
+            idle_s: 1.0,
+            settle_s: 0.8,
+        }
+    }
+}
+
+/// Why a run stopped before the goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureKind {
+    /// An atom of the skill's add list was not observed after the skill.
+    EffectNotObserved,
+    /// An atom of the skill's delete list was still observed after the skill.
+    DeletedStillObserved,
+    /// The robot refused or stopped a command (out of reach, protective stop).
+    RobotStopped,
+    /// A step's argument is not a node of the perceived scene.
+    Unbound,
+    /// The skill's effects were observed, but something it should not touch changed too
+    /// (e.g. a carried cube swept a stack off its spot).
+    UnexpectedChange,
+    /// Every step's effects were observed, yet some goal atoms are not.
+    GoalNotObserved,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// Every step's effects and the goal were observed.
+    Reached,
+    Failed(Failure),
+}
+
+/// The first thing that went wrong, in the terms of the plan.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Failure {
+    /// 1-based step; `None` for the goal check after the last step.
+    pub step: Option<usize>,
+    /// `(stack gripper cube_red cube_green)`; empty for the goal check.
+    pub action: String,
+    pub kind: FailureKind,
+    /// The atoms concerned, `(is_stacked_on cube_red cube_green)`.
+    pub atoms: Vec<String>,
+    /// What else changed during the failing step, outside its add and delete lists:
+    /// `lost (is_stacked_on cube_red cube_green)`, `gained (is_occupying_spot cube_red spot_a)`.
+    pub side_effects: Vec<String>,
+    /// One sentence: `step 3 (stack gripper cube_red cube_green): expected
+    /// (is_stacked_on cube_red cube_green), not observed`.
+    pub message: String,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Execution {
+    pub outcome: Outcome,
+    /// Steps whose program ran (the failing one included).
+    pub steps_run: usize,
+    /// The executed task program: the module and every call that ran, with the posx literals
+    /// actually used (bound to the poses perceived just before each call).
+    pub program: String,
+    /// Simulated time from the start of the run, seconds.
+    pub sim_time_s: f64,
+    /// The network after the last perception.
+    pub final_snapshot: Snapshot,
+}
+
+impl Execution {
+    pub fn reached(&self) -> bool {
+        self.outcome == Outcome::Reached
+    }
+}
+
+/// `(pred a b)`.
+fn atom_text(predicate: &str, args: &[&str]) -> String {
+    let mut text = format!("({predicate}");
+    for a in args {
+        text.push(' ');
+        text.push_str(a);
+    }
+    text.push(')');
+    text
+}
+
+/// The observed atoms of a snapshot in PDDL terms (node ids as safe identifiers), with both
+/// orders of symmetric predicates as the domain's effects have them.
+pub fn observed_atoms(snapshot: &Snapshot, vocabulary: &Vocabulary) -> BTreeSet<String> {
+    let mut atoms = BTreeSet::new();
+    for t in &snapshot.triplets {
+        let from = sensing::safe_identifier(&t.from);
+        if t.is_unary() {
+            atoms.insert(atom_text(&t.predicate, &[&from]));
+            continue;
+        }
+        let to = sensing::safe_identifier(&t.to);
+        atoms.insert(atom_text(&t.predicate, &[&from, &to]));
+        if vocabulary.get(&t.predicate).is_some_and(|p| p.symmetric) {
+            atoms.insert(atom_text(&t.predicate, &[&to, &from]));
+        }
+    }
+    atoms
+}
+
+fn step_text(step: &PlanStep) -> String {
+    let args: Vec<&str> = step.args.iter().map(String::as_str).collect();
+    atom_text(&step.action, &args)
+}
+
+/// Grounds lifted atoms with the step's arguments (parameter name → object).
+fn ground(atoms: &[LiftedAtom], binding: &BTreeMap<&str, &str>) -> Result<Vec<String>, String> {
+    atoms
+        .iter()
+        .map(|a| {
+            let args = a
+                .args
+                .iter()
+                .map(|p| {
+                    binding
+                        .get(p.as_str())
+                        .copied()
+                        .ok_or_else(|| format!("`{p}` is not a parameter"))
+                })
+                .collect::<Result<Vec<&str>, String>>()?;
+            Ok(atom_text(&a.predicate, &args))
+        })
+        .collect()
+}
+
+/// Feeds the frames the robot recorded since the last call to the network.
+fn perceive(robot: &mut SimRobot, network: &mut SemanticNetwork) {
+    for frame in robot.take_frames() {
+        network.update(&frame);
+    }
+}
+
+fn failure(
+    step: Option<usize>,
+    action: String,
+    kind: FailureKind,
+    atoms: Vec<String>,
+    side_effects: Vec<String>,
+    detail: String,
+) -> Outcome {
+    let mut message = match step {
+        Some(i) => format!("step {i} {action}: {detail}"),
+        None => format!("after the last step: {detail}"),
+    };
+    if !side_effects.is_empty() && kind != FailureKind::UnexpectedChange {
+        message.push_str(&format!("; meanwhile {}", side_effects.join(", ")));
+    }
+    Outcome::Failed(Failure {
+        step,
+        action,
+        kind,
+        atoms,
+        side_effects,
+        message,
+    })
+}
+
+/// Changes between `before` and `after` that a step with these effects does not explain.
+/// Class predicates never change and are left out.
+fn side_effects(
+    before: &BTreeSet<String>,
+    after: &BTreeSet<String>,
+    add: &[String],
+    delete: &[String],
+) -> Vec<String> {
+    let is_class = |a: &str| a.starts_with("(is_a_") || a.starts_with("(is_an_");
+    let mut changes = Vec::new();
+    for a in before.difference(after) {
+        if !delete.contains(a) && !is_class(a) {
+            changes.push(format!("lost {a}"));
+        }
+    }
+    for a in after.difference(before) {
+        if !add.contains(a) && !is_class(a) {
+            changes.push(format!("gained {a}"));
+        }
+    }
+    changes
+}
+
+/// Runs `plan` in `cell` from `initial`, checking every step's effects and then `goal`
+/// (`(pred a b)` atoms in PDDL names) against the re-perceived network.
+///
+/// `seed` seeds the camera noise. Physical failures are outcomes; a program semskill generated
+/// that the interpreter refuses, or a simulator that cannot be built, is an error.
+pub fn execute_plan(
+    cell: &Cell,
+    initial: &Arrangement,
+    seed: u64,
+    library: &Library,
+    plan: &Plan,
+    goal: &[String],
+    options: &RunOptions,
+) -> Result<Execution, Error> {
+    let programs = skill_programs(library)?;
+    let mut robot = SimRobot::with_arrangement(cell, initial, seed)?;
+    let mut network = SemanticNetwork::new(robot.header(), &options.network);
+    let vocabulary = network.vocabulary();
+    let t0 = robot.time_s();
+    let wait = |robot: &mut SimRobot, seconds: f64| -> Result<(), Error> {
+        robot
+            .wait(seconds)
+            .map_err(|e| Error::Other(format!("simulator refused wait({seconds}): {e}")))
+    };
+    wait(&mut robot, options.idle_s)?;
+    perceive(&mut robot, &mut network);
+
+    let mut calls: Vec<TaskCall> = Vec::with_capacity(plan.steps.len());
+    let mut outcome = Outcome::Reached;
+    let mut steps_run = 0;
+    for (index, step) in plan.steps.iter().enumerate() {
+        let number = index + 1;
+        let action = step_text(step);
+        let snapshot = network.snapshot();
+        let one = Plan {
+            steps: vec![step.clone()],
+        };
+        let call = match bind_plan(&one, library, &snapshot) {
+            Ok(mut bound) if bound.len() == 1 => bound.remove(0),
+            Ok(_) => {
+                return Err(Error::Other(format!(
+                    "step {number}: binding lost the call"
+                )))
+            }
+            Err(Error::Binding { message, .. }) => {
+                outcome = failure(
+                    Some(number),
+                    action,
+                    FailureKind::Unbound,
+                    Vec::new(),
+                    Vec::new(),
+                    format!("cannot bind its arguments: {message}"),
+                );
+                break;
+            }
+            Err(e) => return Err(e),
+        };
+        let skill = library
+            .get(&step.action)
+            .ok_or_else(|| Error::Other(format!("step {number}: no skill `{}`", step.action)))?;
+        let binding: BTreeMap<&str, &str> = skill
+            .parameters
+            .iter()
+            .map(|p| p.name.as_str())
+            .zip(step.args.iter().map(String::as_str))
+            .collect();
+        let grounding = |atoms: &[LiftedAtom]| {
+            ground(atoms, &binding)
+                .map_err(|e| Error::Other(format!("skill `{}`: {e}", skill.name)))
+        };
+        let add = grounding(&skill.add)?;
+        let delete = grounding(&skill.delete)?;
+        let before = observed_atoms(&snapshot, &vocabulary);
+        let program = robotcode::drl::emit_task_program(
+            &programs,
+            std::slice::from_ref(&call),
+            &options.drl,
+        )?;
+        calls.push(call);
+        steps_run += 1;
+        let result = robotcode::drl::interp::run(&program, &mut robot);
+        match result {
+            Ok(_) => {}
+            Err(robotcode::Error::Controller { message, .. }) => {
+                // Let the world settle so the final snapshot shows where things ended up.
+                wait(&mut robot, options.settle_s)?;
+                perceive(&mut robot, &mut network);
+                let after = observed_atoms(&network.snapshot(), &vocabulary);
+                outcome = failure(
+                    Some(number),
+                    action,
+                    FailureKind::RobotStopped,
+                    Vec::new(),
+                    side_effects(&before, &after, &add, &delete),
+                    format!("the robot stopped: {message}"),
+                );
+                break;
+            }
+            Err(source) => {
+                return Err(Error::Interpreter {
+                    context: format!("step {number} {action}"),
+                    source,
+                })
+            }
+        }
+        wait(&mut robot, options.settle_s)?;
+        perceive(&mut robot, &mut network);
+
+        let observed = observed_atoms(&network.snapshot(), &vocabulary);
+        let changes = side_effects(&before, &observed, &add, &delete);
+        let missing: Vec<String> = add
+            .iter()
+            .filter(|a| !observed.contains(*a))
+            .cloned()
+            .collect();
+        if !missing.is_empty() {
+            let detail = format!("expected {}, not observed", missing.join(", "));
+            outcome = failure(
+                Some(number),
+                action,
+                FailureKind::EffectNotObserved,
+                missing,
+                changes,
+                detail,
+            );
+            break;
+        }
+        let lingering: Vec<String> = delete
+            .iter()
+            .filter(|a| observed.contains(*a))
+            .cloned()
+            .collect();
+        if !lingering.is_empty() {
+            let detail = format!("expected {} to end, still observed", lingering.join(", "));
+            outcome = failure(
+                Some(number),
+                action,
+                FailureKind::DeletedStillObserved,
+                lingering,
+                changes,
+                detail,
+            );
+            break;
+        }
+        if !changes.is_empty() {
+            let detail = format!(
+                "its effects were observed, but also unexpectedly {}",
+                changes.join(", ")
+            );
+            outcome = failure(
+                Some(number),
+                action,
+                FailureKind::UnexpectedChange,
+                Vec::new(),
+                changes,
+                detail,
+            );
+            break;
+        }
+    }
+    let final_snapshot = network.snapshot();
+    if outcome == Outcome::Reached {
+        let observed = observed_atoms(&final_snapshot, &vocabulary);
+        let missing: Vec<String> = goal
+            .iter()
+            .filter(|a| !observed.contains(*a))
+            .cloned()
+            .collect();
+        if !missing.is_empty() {
+            let detail = format!("goal atoms not observed: {}", missing.join(", "));
+            outcome = failure(
+                None,
+                String::new(),
+                FailureKind::GoalNotObserved,
+                missing,
+                Vec::new(),
+                detail,
+            );
+        }
+    }
+    let program = robotcode::drl::emit_task_program(&programs, &calls, &options.drl)?;
+    Ok(Execution {
+        outcome,
+        steps_run,
+        program,
+        sim_time_s: robot.time_s() - t0,
+        final_snapshot,
+    })
+}

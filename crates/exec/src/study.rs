@@ -1,0 +1,833 @@
+//! The paper's study (METHOD.md §10), simulated end to end: virtual teachers demonstrate in the
+//! simulated cell, one domain is learned per teacher, every ordered pair of the arrangements
+//! they leave is a problem, every problem is planned against every domain, and every plan is
+//! turned into a DRL program and executed in the simulator with its effects checked.
+//!
+//! Nothing is written here: [`run_study`] returns the report and the output files in memory
+//! (relative path → bytes), so the caller can replace the output directory atomically. Results
+//! are deterministic for a seed whatever the thread scheduling (rayon maps keep their order);
+//! only the timings vary.
+
+use crate::error::Error;
+use crate::learn::{add_demonstrations, learn_frames, LearnedSkill};
+use crate::report::{
+    missing_message, rate, ExecutionRow, KindCounts, LearnedSkillRow, MissingSkills, PaperRow,
+    PlanRow, ProblemRow, Report, RunRow, TeacherRow, Timings, Totals, FORMAT, PAPER_RUNS,
+    PAPER_SOLVED, VERSION,
+};
+use crate::run::{execute_plan, Outcome, RunOptions};
+use pddl::{Domain, Problem};
+use planner::plan::Plan;
+use planner::{Engine, Options, SearchLimits, Status};
+use rayon::prelude::*;
+use robotcode::Controller;
+use semnet::{SemanticNetwork, Snapshot, Vocabulary};
+use sim::teacher::SkillKind as DemoKind;
+use sim::{Arrangement, Cell, SimRobot, TeacherProfile};
+use skill::{Library, SkillKind};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// Name of every learned domain (as `semskill learn`'s default), so one problem file fits all.
+pub const DOMAIN_NAME: &str = "semskill";
+
+/// What to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyConfig {
+    /// Seeds the teachers' hands and cameras and the execution cameras.
+    pub seed: u64,
+    /// The first N of the eight teachers (1..=8).
+    pub teachers: usize,
+    /// Only the first N problems (in `I_J` order), for quick runs.
+    pub problems_limit: Option<usize>,
+    /// Perception and robot code of the runs (and of learning and problems: the same network).
+    pub run: RunOptions,
+    /// Predicates of the goal scene kept as goal atoms.
+    pub goal_predicates: Vec<String>,
+    /// Planner time limit per run.
+    pub plan_time_limit: Duration,
+}
+
+impl Default for StudyConfig {
+    fn default() -> StudyConfig {
+        StudyConfig {
+            seed: 1,
+            teachers: 8,
+            problems_limit: None,
+            run: RunOptions::default(),
+            goal_predicates: vec!["is_occupying_spot".to_string(), "is_stacked_on".to_string()],
+            plan_time_limit: Duration::from_secs(10),
+        }
+    }
+}
+
+/// A phase of the study, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    Record,
+    Learn,
+    Problems,
+    Plan,
+    Execute,
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Record => "recording teachers",
+            Phase::Learn => "learning domains",
+            Phase::Problems => "perceiving arrangements",
+            Phase::Plan => "planning",
+            Phase::Execute => "executing",
+        }
+    }
+}
+
+/// `done` of `total` items of `phase` are finished (called from worker threads).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    pub phase: Phase,
+    pub done: usize,
+    pub total: usize,
+}
+
+/// The report and every output file, relative path → contents.
+#[derive(Debug, Clone)]
+pub struct StudyOutput {
+    pub report: Report,
+    pub files: Vec<(PathBuf, Vec<u8>)>,
+}
+
+/// One teacher after learning.
+struct Taught {
+    profile: TeacherProfile,
+    recording: sim::Recording,
+    library: Library,
+    vocabulary: Vocabulary,
+    domain: Domain,
+    domain_text: String,
+    drl: String,
+    pruned: usize,
+    warnings: Vec<String>,
+}
+
+/// One problem, built once for every domain.
+struct StudyProblem {
+    id: String,
+    init_teacher: usize,
+    goal_teacher: usize,
+    text: String,
+    goal_atoms: Vec<String>,
+}
+
+/// Planning result of one run.
+struct Planned {
+    teacher: usize,
+    problem: usize,
+    row: PlanRow,
+    plan: Option<Plan>,
+}
+
+/// splitmix64: independent seeds from (study seed, purpose, index…).
+fn mix(values: &[u64]) -> u64 {
+    let mut z: u64 = 0x9E37_79B9_7F4A_7C15;
+    for v in values {
+        z = z.wrapping_add(*v).wrapping_add(0x9E37_79B9_7F4A_7C15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+    }
+    z
+}
+
+struct Counter<'a> {
+    phase: Phase,
+    total: usize,
+    done: AtomicUsize,
+    progress: &'a (dyn Fn(Progress) + Sync),
+}
+
+impl Counter<'_> {
+    fn start(&self) {
+        (self.progress)(Progress {
+            phase: self.phase,
+            done: 0,
+            total: self.total,
+        });
+    }
+    fn tick(&self) {
+        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        (self.progress)(Progress {
+            phase: self.phase,
+            done,
+            total: self.total,
+        });
+    }
+}
+
+fn counter<'a>(phase: Phase, total: usize, progress: &'a (dyn Fn(Progress) + Sync)) -> Counter<'a> {
+    let c = Counter {
+        phase,
+        total,
+        done: AtomicUsize::new(0),
+        progress,
+    };
+    c.start();
+    c
+}
+
+fn demonstrated(kinds: &[DemoKind]) -> KindCounts {
+    let n = |k: DemoKind| kinds.iter().filter(|x| **x == k).count();
+    KindCounts {
+        pick: n(DemoKind::Pick),
+        place: n(DemoKind::Place),
+        stack: n(DemoKind::Stack),
+        unstack: n(DemoKind::Unstack),
+        non_atomic: n(DemoKind::NonAtomic),
+        total: kinds.len(),
+    }
+}
+
+fn kind_name(kind: SkillKind) -> &'static str {
+    kind.base_name().unwrap_or("other")
+}
+
+const ATOMIC: [SkillKind; 4] = [
+    SkillKind::Pick,
+    SkillKind::Place,
+    SkillKind::Stack,
+    SkillKind::Unstack,
+];
+
+/// Learns one teacher's recording into a library and its domain and DRL module.
+fn learn_teacher(
+    profile: TeacherProfile,
+    recording: sim::Recording,
+    config: &StudyConfig,
+) -> Result<Taught, Error> {
+    let name = format!("teachers/{}/recording.jsonl", profile.number);
+    let learned = learn_frames(
+        &name,
+        &recording.header,
+        &recording.frames,
+        &config.run.network,
+    )?;
+    let mut library = Library::new();
+    let added = add_demonstrations(&mut library, &learned.demonstrations, &learned.vocabulary)?;
+    let pruned = added
+        .iter()
+        .filter(|a| matches!(a, LearnedSkill::Pruned { .. }))
+        .count();
+    if library.skills.is_empty() {
+        return Err(Error::Other(format!(
+            "teacher #{}: no skill learned from {} frames",
+            profile.number,
+            recording.frames.len()
+        )));
+    }
+    let domain = skill::domain_from_library(&library, &learned.vocabulary, DOMAIN_NAME)?;
+    let domain_text = pddl::print_domain(&domain);
+    // Plan against the domain as the file reads back, exactly what `semskill plan` would see.
+    let domain = pddl::parse_domain(
+        &domain_text,
+        &format!("teachers/{}/domain.pddl", profile.number),
+    )?;
+    let programs = crate::skill_programs(&library)?;
+    let drl = robotcode::drl::emit_module(&programs, &config.run.drl)?;
+    Ok(Taught {
+        profile,
+        recording,
+        library,
+        vocabulary: learned.vocabulary,
+        domain,
+        domain_text,
+        drl,
+        pruned,
+        warnings: learned.warnings,
+    })
+}
+
+/// An arrangement as the camera sees it: the robot idle for a while, every frame through a
+/// fresh network. Also returns one frame that sees every object, as a scene file.
+fn perceive_arrangement(
+    cell: &Cell,
+    arrangement: &Arrangement,
+    seed: u64,
+    options: &RunOptions,
+) -> Result<(Snapshot, String), Error> {
+    let mut robot = SimRobot::with_arrangement(cell, arrangement, seed)?;
+    robot
+        .wait(options.idle_s)
+        .map_err(|e| Error::Other(format!("simulator refused wait: {e}")))?;
+    let frames = robot.take_frames();
+    let mut network = SemanticNetwork::new(robot.header(), &options.network);
+    for frame in &frames {
+        network.update(frame);
+    }
+    let objects = cell.object_ids().len();
+    let scene_frame = frames
+        .iter()
+        .rev()
+        .find(|f| f.objects.len() == objects)
+        .cloned()
+        .unwrap_or_else(|| robot.perceive_scene().1);
+    let scene = format!(
+        "{}\n{}\n",
+        sensing::header_to_line(robot.header()),
+        sensing::frame_to_line(&scene_frame)
+    );
+    Ok((network.snapshot(), scene))
+}
+
+/// The domain a problem is written against when it must fit every learned domain: the
+/// vocabulary's predicates and the type and finest class predicate of every node seen (as
+/// `semskill problem` without `--domain` builds it).
+pub fn reference_domain(vocabulary: &Vocabulary, scenes: &[&Snapshot]) -> Result<Domain, Error> {
+    let mut domain = skill::domain_from_library(&Library::new(), vocabulary, DOMAIN_NAME)?;
+    for node in scenes.iter().flat_map(|s| s.nodes.values()) {
+        let name = skill::domain::class_type(node.kind, &node.class);
+        let parent = skill::domain::kind_type(node.kind);
+        if name != parent && !domain.types.iter().any(|t| t.name == name) {
+            domain.types.push(pddl::Typed {
+                name: name.clone(),
+                ty: pddl::Type::Name(parent.to_string()),
+            });
+        }
+        for predicate in skill::lift::class_predicates_of(node.kind, &node.class)
+            .into_iter()
+            .take(1)
+        {
+            if !domain.predicates.iter().any(|p| p.name == predicate) {
+                domain.predicates.push(pddl::PredicateDecl {
+                    name: predicate,
+                    params: vec![pddl::Typed {
+                        name: "a".to_string(),
+                        ty: pddl::Type::Name(name.clone()),
+                    }],
+                });
+            }
+        }
+    }
+    Ok(domain)
+}
+
+fn solve(domain: &Domain, problem: &Problem, limit: Duration) -> Result<planner::Solution, Error> {
+    let options = Options {
+        engine: Engine::Satisficing,
+        limits: SearchLimits {
+            time_limit: Some(limit),
+            memory_limit_bytes: None,
+        },
+    };
+    Ok(planner::solve(domain, problem, &options)?)
+}
+
+/// Plans one problem against one domain; an unsolved problem is diagnosed by adding, from
+/// other teachers' libraries, the atomic kinds this library lacks.
+fn plan_run(
+    taught: &[Taught],
+    teacher: usize,
+    problems: &[StudyProblem],
+    index: usize,
+    donors: &BTreeMap<SkillKind, usize>,
+    config: &StudyConfig,
+) -> Result<Planned, Error> {
+    let t = &taught[teacher];
+    let sp = &problems[index];
+    let file = format!("problems/{}.pddl", sp.id);
+    let started = Instant::now();
+    let problem = match pddl::parse_problem_for_domain(&sp.text, &file, &t.domain) {
+        Ok(p) => p,
+        Err(e) => {
+            return Ok(Planned {
+                teacher,
+                problem: index,
+                row: PlanRow {
+                    status: "error".into(),
+                    steps: 0,
+                    unreachable_goals: Vec::new(),
+                    explanation: format!("the problem does not fit the domain: {e}"),
+                    needs: Vec::new(),
+                    expanded: 0,
+                    time_ms: started.elapsed().as_secs_f64() * 1e3,
+                },
+                plan: None,
+            })
+        }
+    };
+    let solution = match solve(&t.domain, &problem, config.plan_time_limit) {
+        Ok(s) => s,
+        Err(e) => {
+            return Ok(Planned {
+                teacher,
+                problem: index,
+                row: PlanRow {
+                    status: "error".into(),
+                    steps: 0,
+                    unreachable_goals: Vec::new(),
+                    explanation: e.to_string(),
+                    needs: Vec::new(),
+                    expanded: 0,
+                    time_ms: started.elapsed().as_secs_f64() * 1e3,
+                },
+                plan: None,
+            })
+        }
+    };
+    let mut row = PlanRow {
+        status: String::new(),
+        steps: 0,
+        unreachable_goals: Vec::new(),
+        explanation: String::new(),
+        needs: Vec::new(),
+        expanded: solution.stats.expanded as u64,
+        time_ms: 0.0,
+    };
+    let plan = match solution.status {
+        Status::Solved(plan) => {
+            // A plan the validator rejects is a planner bug: never execute it.
+            match planner::validate::validate(&t.domain, &problem, &plan) {
+                Ok(planner::validate::Validation::Valid { .. }) => {}
+                Ok(invalid) => {
+                    return Err(Error::Other(format!(
+                        "internal: teacher #{} problem {}: the planner's plan is {invalid}",
+                        t.profile.number, sp.id
+                    )))
+                }
+                Err(e) => {
+                    return Err(Error::Other(format!(
+                        "internal: teacher #{} problem {}: cannot validate the plan: {e}",
+                        t.profile.number, sp.id
+                    )))
+                }
+            }
+            row.status = "solved".into();
+            row.steps = plan.steps.len();
+            Some(plan)
+        }
+        Status::Unsolvable(explanation) => {
+            row.status = "unsolvable".into();
+            row.unreachable_goals = explanation.unreachable_goals.clone();
+            row.explanation = explanation.text.clone();
+            row.needs = diagnose_missing(taught, teacher, &sp.text, &file, donors, config)?
+                .into_iter()
+                .map(|k| kind_name(k).to_string())
+                .collect();
+            None
+        }
+        Status::LimitReached(limit) => {
+            row.status = "limit".into();
+            row.explanation = format!("stopped by the {limit} limit");
+            None
+        }
+    };
+    row.time_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(Planned {
+        teacher,
+        problem: index,
+        row,
+        plan,
+    })
+}
+
+/// The smallest set of atomic kinds the teacher's library lacks whose skills (as another
+/// teacher learned them) make the problem solvable: each kind alone first, then all together.
+fn diagnose_missing(
+    taught: &[Taught],
+    teacher: usize,
+    problem_text: &str,
+    file: &str,
+    donors: &BTreeMap<SkillKind, usize>,
+    config: &StudyConfig,
+) -> Result<Vec<SkillKind>, Error> {
+    let t = &taught[teacher];
+    let missing: Vec<SkillKind> = ATOMIC
+        .into_iter()
+        .filter(|k| !t.library.skills.iter().any(|s| s.kind == *k))
+        .filter(|k| donors.contains_key(k))
+        .collect();
+    let mut candidates: Vec<Vec<SkillKind>> = missing.iter().map(|k| vec![*k]).collect();
+    if missing.len() > 1 {
+        candidates.push(missing.clone());
+    }
+    for kinds in candidates {
+        let mut library = t.library.clone();
+        for kind in &kinds {
+            let Some(&donor) = donors.get(kind) else {
+                continue;
+            };
+            if let Some(skill) = taught[donor]
+                .library
+                .skills
+                .iter()
+                .find(|s| s.kind == *kind)
+            {
+                library.add(skill.clone());
+            }
+        }
+        let domain = skill::domain_from_library(&library, &t.vocabulary, DOMAIN_NAME)?;
+        let Ok(problem) = pddl::parse_problem_for_domain(problem_text, file, &domain) else {
+            continue;
+        };
+        if let Ok(solution) = solve(&domain, &problem, config.plan_time_limit) {
+            if matches!(solution.status, Status::Solved(_)) {
+                return Ok(kinds);
+            }
+        }
+    }
+    Ok(Vec::new())
+}
+
+/// Runs the whole study; `progress` hears about every finished item of every phase.
+pub fn run_study(
+    config: &StudyConfig,
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<StudyOutput, Error> {
+    let all = sim::paper_teachers();
+    if config.teachers == 0 || config.teachers > all.len() {
+        return Err(Error::Other(format!(
+            "teachers: {} is not in 1..={}",
+            config.teachers,
+            all.len()
+        )));
+    }
+    let cell = Cell::paper()?;
+    let study_start = Instant::now();
+    let mut timings = Timings::default();
+
+    // Record.
+    let profiles: Vec<TeacherProfile> = all
+        .into_iter()
+        .take(config.teachers)
+        .map(|mut p| {
+            p.seed = mix(&[config.seed, 1, p.seed]);
+            p
+        })
+        .collect();
+    let phase_start = Instant::now();
+    let c = counter(Phase::Record, profiles.len(), progress);
+    let recordings: Vec<sim::Recording> = profiles
+        .par_iter()
+        .map(|p| {
+            let r = sim::record_teacher(&cell, p);
+            c.tick();
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    timings.record_s = phase_start.elapsed().as_secs_f64();
+
+    // Learn.
+    let phase_start = Instant::now();
+    let c = counter(Phase::Learn, profiles.len(), progress);
+    let taught: Vec<Taught> = profiles
+        .into_par_iter()
+        .zip(recordings.into_par_iter())
+        .map(|(p, r)| {
+            let t = learn_teacher(p, r, config);
+            c.tick();
+            t
+        })
+        .collect::<Result<_, _>>()?;
+    timings.learn_s = phase_start.elapsed().as_secs_f64();
+
+    // Problems: each arrangement perceived as a scene, every ordered pair a problem.
+    let phase_start = Instant::now();
+    let c = counter(Phase::Problems, taught.len(), progress);
+    let scenes: Vec<(Snapshot, String)> = taught
+        .par_iter()
+        .map(|t| {
+            let s = perceive_arrangement(
+                &cell,
+                &t.profile.final_arrangement,
+                mix(&[config.seed, 2, u64::from(t.profile.number)]),
+                &config.run,
+            );
+            c.tick();
+            s
+        })
+        .collect::<Result<_, _>>()?;
+    let vocabulary = taught
+        .first()
+        .map(|t| t.vocabulary.clone())
+        .unwrap_or_else(Vocabulary::table3);
+    let snapshots: Vec<&Snapshot> = scenes.iter().map(|(s, _)| s).collect();
+    let reference = reference_domain(&vocabulary, &snapshots)?;
+    let mut problems = Vec::new();
+    for (i, ti) in taught.iter().enumerate() {
+        for (j, tj) in taught.iter().enumerate() {
+            if i == j {
+                continue;
+            }
+            let (a, b) = (ti.profile.number, tj.profile.number);
+            let id = format!("{a}_{b}");
+            let problem = skill::problem_from_snapshots(
+                &scenes[i].0,
+                &scenes[j].0,
+                &config.goal_predicates,
+                &reference,
+                &vocabulary,
+                &format!("problem_{id}"),
+            )?;
+            problems.push(StudyProblem {
+                id,
+                init_teacher: i,
+                goal_teacher: j,
+                text: pddl::print_problem(&problem),
+                goal_atoms: problem.goal.iter().map(|l| l.to_string()).collect(),
+            });
+        }
+    }
+    if let Some(limit) = config.problems_limit {
+        problems.truncate(limit);
+    }
+    timings.problems_s = phase_start.elapsed().as_secs_f64();
+
+    // Plan: every problem against every domain.
+    let phase_start = Instant::now();
+    let mut donors: BTreeMap<SkillKind, usize> = BTreeMap::new();
+    for (index, t) in taught.iter().enumerate() {
+        for s in &t.library.skills {
+            donors.entry(s.kind).or_insert(index);
+        }
+    }
+    let pairs: Vec<(usize, usize)> = (0..taught.len())
+        .flat_map(|t| (0..problems.len()).map(move |p| (t, p)))
+        .collect();
+    let c = counter(Phase::Plan, pairs.len(), progress);
+    let planned: Vec<Planned> = pairs
+        .par_iter()
+        .map(|&(t, p)| {
+            let r = plan_run(&taught, t, &problems, p, &donors, config);
+            c.tick();
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    timings.plan_s = phase_start.elapsed().as_secs_f64();
+
+    // Execute every plan.
+    let phase_start = Instant::now();
+    let to_run: Vec<&Planned> = planned.iter().filter(|p| p.plan.is_some()).collect();
+    let c = counter(Phase::Execute, to_run.len(), progress);
+    let executions: Vec<crate::run::Execution> = to_run
+        .par_iter()
+        .map(|p| {
+            let t = &taught[p.teacher];
+            let sp = &problems[p.problem];
+            let init = &taught[sp.init_teacher].profile;
+            let plan = p
+                .plan
+                .as_ref()
+                .ok_or_else(|| Error::Other("no plan".into()))?;
+            let seed = mix(&[
+                config.seed,
+                3,
+                u64::from(t.profile.number),
+                u64::from(init.number),
+                u64::from(taught[sp.goal_teacher].profile.number),
+            ]);
+            let e = execute_plan(
+                &cell,
+                &init.final_arrangement,
+                seed,
+                &t.library,
+                plan,
+                &sp.goal_atoms,
+                &config.run,
+            );
+            c.tick();
+            e
+        })
+        .collect::<Result<_, _>>()?;
+    timings.execute_s = phase_start.elapsed().as_secs_f64();
+    timings.total_s = study_start.elapsed().as_secs_f64();
+
+    assemble(
+        config, &taught, &scenes, &problems, planned, executions, timings,
+    )
+}
+
+/// The report and the files, from everything the phases produced.
+fn assemble(
+    config: &StudyConfig,
+    taught: &[Taught],
+    scenes: &[(Snapshot, String)],
+    problems: &[StudyProblem],
+    planned: Vec<Planned>,
+    executions: Vec<crate::run::Execution>,
+    timings: Timings,
+) -> Result<StudyOutput, Error> {
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    let spot_ids = Cell::paper()?.spot_ids();
+    for (t, (_, scene)) in taught.iter().zip(scenes) {
+        let dir = PathBuf::from("teachers").join(t.profile.number.to_string());
+        files.push((
+            dir.join("recording.jsonl"),
+            t.recording.to_jsonl()?.into_bytes(),
+        ));
+        files.push((dir.join("domain.pddl"), t.domain_text.clone().into_bytes()));
+        files.push((dir.join("skills.drl"), t.drl.clone().into_bytes()));
+        files.push((
+            dir.join("skills.json"),
+            t.library.to_json_string().into_bytes(),
+        ));
+        files.push((
+            PathBuf::from("scenes").join(format!("{}.jsonl", t.profile.number)),
+            scene.clone().into_bytes(),
+        ));
+    }
+    for p in problems {
+        files.push((
+            PathBuf::from("problems").join(format!("{}.pddl", p.id)),
+            p.text.clone().into_bytes(),
+        ));
+    }
+
+    let mut runs = Vec::with_capacity(planned.len());
+    let mut executions = executions.into_iter();
+    for p in planned {
+        let t = &taught[p.teacher];
+        let sp = &problems[p.problem];
+        let dir = t.profile.number.to_string();
+        let execution = match &p.plan {
+            None => None,
+            Some(plan) => {
+                let e = executions
+                    .next()
+                    .ok_or_else(|| Error::Other("internal: an execution is missing".into()))?;
+                files.push((
+                    PathBuf::from("plans")
+                        .join(&dir)
+                        .join(format!("{}.plan", sp.id)),
+                    planner::plan::format_plan(plan).into_bytes(),
+                ));
+                files.push((
+                    PathBuf::from("programs")
+                        .join(&dir)
+                        .join(format!("{}.drl", sp.id)),
+                    e.program.clone().into_bytes(),
+                ));
+                Some(ExecutionRow {
+                    reached: e.reached(),
+                    steps_run: e.steps_run,
+                    sim_time_s: e.sim_time_s,
+                    failure: match e.outcome {
+                        Outcome::Reached => None,
+                        Outcome::Failed(f) => Some(f),
+                    },
+                })
+            }
+        };
+        runs.push(RunRow {
+            teacher: t.profile.number,
+            problem: sp.id.clone(),
+            plan: p.row,
+            execution,
+        });
+    }
+
+    let mut teachers = Vec::with_capacity(taught.len());
+    for t in taught {
+        let mine: Vec<&RunRow> = runs
+            .iter()
+            .filter(|r| r.teacher == t.profile.number)
+            .collect();
+        let mut by_needs: BTreeMap<Vec<String>, Vec<String>> = BTreeMap::new();
+        for r in mine.iter().filter(|r| !r.plan.needs.is_empty()) {
+            by_needs
+                .entry(r.plan.needs.clone())
+                .or_default()
+                .push(r.problem.clone());
+        }
+        teachers.push(TeacherRow {
+            teacher: t.profile.number,
+            demonstrated: demonstrated(&t.recording.skills),
+            demo_time_s: t.recording.demo_time_s,
+            frames: t.recording.frames.len(),
+            arrangement: t.profile.final_arrangement.describe(&spot_ids),
+            skills: t
+                .library
+                .skills
+                .iter()
+                .map(|s| LearnedSkillRow {
+                    name: s.name.clone(),
+                    kind: kind_name(s.kind).to_string(),
+                    parameters: s.parameters.len(),
+                    waypoints: s.waypoints.len(),
+                })
+                .collect(),
+            pruned: t.pruned,
+            warnings: t.warnings.clone(),
+            problems: mine.len(),
+            planned: mine.iter().filter(|r| r.plan.status == "solved").count(),
+            executed: mine
+                .iter()
+                .filter(|r| r.execution.as_ref().is_some_and(|e| e.reached))
+                .count(),
+            missing_skills: by_needs
+                .into_iter()
+                .map(|(kinds, problems)| MissingSkills {
+                    message: missing_message(problems.len(), &kinds),
+                    kinds,
+                    problems,
+                })
+                .collect(),
+        });
+    }
+
+    let total = runs.len();
+    let planned_count = runs.iter().filter(|r| r.plan.status == "solved").count();
+    let executed = runs
+        .iter()
+        .filter(|r| r.execution.as_ref().is_some_and(|e| e.reached))
+        .count();
+    let lost_to_missing_skills = runs.iter().filter(|r| !r.plan.needs.is_empty()).count();
+    let totals = Totals {
+        runs: total,
+        planned: planned_count,
+        planned_rate: rate(planned_count, total),
+        executed,
+        executed_rate: rate(executed, total),
+        lost_to_missing_skills,
+        lost_otherwise: total - planned_count - lost_to_missing_skills,
+        execution_failures: planned_count - executed,
+    };
+    let report = Report {
+        format: FORMAT.to_string(),
+        version: VERSION,
+        seed: config.seed,
+        teachers,
+        problems: problems
+            .iter()
+            .map(|p| ProblemRow {
+                id: p.id.clone(),
+                init_teacher: taught[p.init_teacher].profile.number,
+                goal_teacher: taught[p.goal_teacher].profile.number,
+                init: taught[p.init_teacher]
+                    .profile
+                    .final_arrangement
+                    .describe(&spot_ids),
+                goal: taught[p.goal_teacher]
+                    .profile
+                    .final_arrangement
+                    .describe(&spot_ids),
+                goal_atoms: p.goal_atoms.clone(),
+            })
+            .collect(),
+        runs,
+        totals,
+        paper: PaperRow {
+            runs: PAPER_RUNS,
+            planned: PAPER_SOLVED,
+            planned_rate: rate(PAPER_SOLVED, PAPER_RUNS),
+            note: "(7 domains 100 %, domain #1 48 %: its volunteer never demonstrated unstack)"
+                .to_string(),
+        },
+        timings,
+    };
+    files.push((PathBuf::from("report.json"), report.to_json().into_bytes()));
+    files.push((PathBuf::from("report.txt"), report.to_table().into_bytes()));
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    Ok(StudyOutput { report, files })
+}
