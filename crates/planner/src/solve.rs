@@ -12,7 +12,9 @@ use crate::ground::{ground, Explanation, Grounded};
 use crate::heuristic::{self, RelaxedHeuristic, RelaxedKind};
 use crate::plan::{Plan, PlanStep};
 use crate::postprocess;
-use crate::search::{self, EhcResult, GreedyConfig, Limit, Outcome, SearchLimits, SearchStats};
+use crate::search::{
+    self, EhcResult, GreedyConfig, LamaConfig, Limit, Outcome, SearchLimits, SearchStats,
+};
 
 /// Bound on one breadth-first phase of enforced hill-climbing before falling back.
 const EHC_PHASE_STATES: usize = 50_000;
@@ -82,6 +84,8 @@ impl Solution {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SearchKind {
     Greedy(GreedyConfig),
+    /// Lazy greedy with h_FF and h_LM (the heuristic name is ignored).
+    Lama(LamaConfig),
     /// Enforced hill-climbing, then greedy search if it fails.
     EhcThenGreedy(GreedyConfig),
     Astar,
@@ -99,6 +103,8 @@ pub struct Planner {
 /// Configuration names accepted by `Planner::from_config`.
 pub const CONFIGS: &[&str] = &[
     "lama-first",
+    "lama-lm",
+    "lama-lm-pref",
     "ff-ehc",
     "lazy-greedy-ff-typed",
     "lazy-greedy-ff",
@@ -128,6 +134,15 @@ impl Planner {
         });
         let (search, heuristic, postprocess) = match name {
             "lama-first" | "default" => (greedy(true, true), "ff", true),
+            "lama-lm" => (SearchKind::Lama(LamaConfig::default()), "ff", true),
+            "lama-lm-pref" => (
+                SearchKind::Lama(LamaConfig {
+                    landmark_preferred: true,
+                    ..LamaConfig::default()
+                }),
+                "ff",
+                true,
+            ),
             "lazy-greedy-ff" => (greedy(true, true), "ff", false),
             "lazy-greedy-ff-typed" => (typed, "ff", true),
             "ff-ehc" => (
@@ -189,6 +204,7 @@ impl Planner {
         };
         match self.search {
             SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, limits),
+            SearchKind::Lama(config) => search::lama(task, config, limits),
             SearchKind::Astar => search::astar(task, h.as_mut(), limits),
             SearchKind::EhcThenGreedy(config) => {
                 // The clock is read for the time limit only.

@@ -2,10 +2,14 @@
 //!
 //! `ff` (relaxed plan, with preferred operators), `add`, `max` (admissible), `lmcut`
 //! (admissible, LM-cut) and `blind` (admissible). All treat operators as unit cost.
+//! The path-dependent landmark count h_LM (`LandmarkCount`) is driven by the search directly,
+//! since its value depends on the path to a state, not on the state alone.
 
+mod landmarks;
 mod lmcut;
 mod relaxed;
 
+pub use landmarks::{LandmarkCount, Landmarks};
 pub use lmcut::LmCut;
 pub use relaxed::{Blind, RelaxedHeuristic, RelaxedKind};
 

@@ -1,6 +1,7 @@
 //! Search engines over the grounded task, chosen by name: `lazy-greedy` (greedy best-first with
 //! deferred evaluation, preferred operators and boosting, as in lama-first), `eager-greedy`,
 //! `ehc` (FF's enforced hill-climbing with helpful actions, incomplete: falls back to greedy),
+//! `lama` (lazy greedy with h_FF and landmark-count h_LM in alternation: lama-first),
 //! `astar` (with an admissible heuristic: optimal under unit costs).
 //!
 //! The clock is read only to enforce `SearchLimits`; decisions never depend on it, so a search
@@ -9,11 +10,13 @@
 mod astar;
 mod ehc;
 mod greedy;
+mod lama;
 mod open;
 
 pub use astar::astar;
 pub use ehc::{ehc, EhcResult};
 pub use greedy::{greedy, GreedyConfig};
+pub use lama::{lama, LamaConfig};
 
 use std::time::{Duration, Instant};
 
