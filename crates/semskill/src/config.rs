@@ -5,7 +5,7 @@ use serde::Deserialize;
 use std::path::Path;
 
 /// Everything a user may configure. Missing keys keep their defaults; unknown keys are errors.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     /// Thresholds of the semantic network's predicates (hysteresis, dwell, filtering).
@@ -14,16 +14,6 @@ pub struct Config {
     pub drl: robotcode::DrlConfig,
     /// How scenes become planning problems.
     pub problem: ProblemConfig,
-}
-
-impl Default for Config {
-    fn default() -> Config {
-        Config {
-            network: semnet::config::NetworkConfig::default(),
-            drl: robotcode::DrlConfig::default(),
-            problem: ProblemConfig::default(),
-        }
-    }
 }
 
 /// `[problem]`: which triplets of the goal scene become the goal.
