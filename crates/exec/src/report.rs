@@ -113,6 +113,9 @@ pub struct ExecutionRow {
     pub steps_run: usize,
     pub sim_time_s: f64,
     pub failure: Option<Failure>,
+    /// The simulator's ground truth at the end equals the goal arrangement (a check of the
+    /// perception-based verdict `reached`, which never reads ground truth).
+    pub truth_reached: bool,
 }
 
 /// One of the N·(N² − N) runs.
@@ -140,6 +143,8 @@ pub struct Totals {
     pub lost_otherwise: usize,
     /// Runs with a plan whose execution failed.
     pub execution_failures: usize,
+    /// Runs where the perceived verdict (`reached`) and the ground truth disagree.
+    pub verdicts_contradicted_by_truth: usize,
 }
 
 /// The paper's figures beside ours.
@@ -318,6 +323,13 @@ impl Report {
             s.planned,
             percent(s.executed, s.planned)
         );
+        if s.verdicts_contradicted_by_truth > 0 {
+            let _ = writeln!(
+                out,
+                "warning: in {} run(s) the perceived verdict and the simulator's ground truth disagree",
+                s.verdicts_contradicted_by_truth
+            );
+        }
         let failures = self.failure_lines();
         if !failures.is_empty() {
             out.push('\n');

@@ -97,6 +97,10 @@ pub struct Execution {
     pub sim_time_s: f64,
     /// The network after the last perception.
     pub final_snapshot: Snapshot,
+    /// Ground truth at the end, for checking the checker (tests, the study's cross-check);
+    /// `None` when the objects do not form an arrangement (a cube toppled off the spots).
+    /// Never used to decide the outcome.
+    pub true_arrangement: Option<Arrangement>,
 }
 
 impl Execution {
@@ -402,5 +406,85 @@ pub fn execute_plan(
         program,
         sim_time_s: robot.time_s() - t0,
         final_snapshot,
+        true_arrangement: robot.world().arrangement().ok(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use semnet::{PredicateInfo, Triplet};
+
+    fn atoms(list: &[&str]) -> BTreeSet<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn observed_atoms_use_safe_names_and_both_orders_of_symmetric_predicates() {
+        let mut vocabulary = Vocabulary::table3();
+        vocabulary.predicates.push(PredicateInfo {
+            name: "close_to".into(),
+            arity: 2,
+            spatial: true,
+            symmetric: true,
+        });
+        let mut snapshot = Snapshot::default();
+        snapshot
+            .triplets
+            .insert(Triplet::binary("is_stacked_on", "Cube-Red", "cube_green"));
+        snapshot
+            .triplets
+            .insert(Triplet::binary("close_to", "a", "b"));
+        snapshot
+            .triplets
+            .insert(Triplet::unary("is_gripper_empty", "gripper"));
+        let observed = observed_atoms(&snapshot, &vocabulary);
+        let red = sensing::safe_identifier("Cube-Red");
+        assert!(observed.contains(&format!("(is_stacked_on {red} cube_green)")));
+        assert!(!observed.contains(&format!("(is_stacked_on cube_green {red})")));
+        assert!(observed.contains("(close_to a b)") && observed.contains("(close_to b a)"));
+        assert!(observed.contains("(is_gripper_empty gripper)"));
+        assert_eq!(observed.len(), 4);
+    }
+
+    #[test]
+    fn side_effects_are_the_changes_the_skill_does_not_explain() {
+        let before = atoms(&[
+            "(is_gripper_empty g)",
+            "(is_occupying_spot r b)",
+            "(is_stacked_on y r)",
+            "(is_a_cube r)",
+        ]);
+        let after = atoms(&[
+            "(is_holding g r)",
+            "(is_occupying_spot y a)",
+            "(is_a_cube r)",
+        ]);
+        let add = vec!["(is_holding g r)".to_string()];
+        let delete = vec![
+            "(is_gripper_empty g)".to_string(),
+            "(is_occupying_spot r b)".to_string(),
+        ];
+        assert_eq!(
+            side_effects(&before, &after, &add, &delete),
+            ["lost (is_stacked_on y r)", "gained (is_occupying_spot y a)"]
+        );
+        // Exactly the skill's effects: nothing else to report.
+        let after = atoms(&["(is_holding g r)", "(is_stacked_on y r)", "(is_a_cube r)"]);
+        assert!(side_effects(&before, &after, &add, &delete).is_empty());
+    }
+
+    #[test]
+    fn lifted_atoms_ground_with_the_steps_arguments() {
+        let binding: BTreeMap<&str, &str> = [("g", "gripper"), ("x", "cube_red")].into();
+        let atom = |p: &str, args: &[&str]| LiftedAtom {
+            predicate: p.into(),
+            args: args.iter().map(|a| a.to_string()).collect(),
+        };
+        assert_eq!(
+            ground(&[atom("is_holding", &["g", "x"])], &binding).expect("bound"),
+            ["(is_holding gripper cube_red)"]
+        );
+        assert!(ground(&[atom("is_clear_from_top", &["y"])], &binding).is_err());
+    }
 }

@@ -250,8 +250,8 @@ fn learn_teacher(
 }
 
 /// An arrangement as the camera sees it: the robot idle for a while, every frame through a
-/// fresh network. Also returns one frame that sees every object, as a scene file.
-fn perceive_arrangement(
+/// fresh network. Also returns one frame that sees every object, as a scene file's text.
+pub fn perceive_arrangement(
     cell: &Cell,
     arrangement: &Arrangement,
     seed: u64,
@@ -708,7 +708,9 @@ fn assemble(
                         .join(format!("{}.drl", sp.id)),
                     e.program.clone().into_bytes(),
                 ));
+                let goal = &taught[sp.goal_teacher].profile.final_arrangement;
                 Some(ExecutionRow {
+                    truth_reached: e.true_arrangement.as_ref() == Some(goal),
                     reached: e.reached(),
                     steps_run: e.steps_run,
                     sim_time_s: e.sim_time_s,
@@ -792,6 +794,11 @@ fn assemble(
         lost_to_missing_skills,
         lost_otherwise: total - planned_count - lost_to_missing_skills,
         execution_failures: planned_count - executed,
+        verdicts_contradicted_by_truth: runs
+            .iter()
+            .filter_map(|r| r.execution.as_ref())
+            .filter(|e| e.reached != e.truth_reached)
+            .count(),
     };
     let report = Report {
         format: FORMAT.to_string(),
