@@ -89,10 +89,10 @@ fn core_reports_every_size_the_growth_and_the_learning_split() {
             .split_whitespace()
             .map(|f| f.parse().expect("numeric row"))
             .collect();
-        // objects, nodes (gripper + spots + objects), µs/update, updates/s.
-        assert_eq!(numbers.len(), 4, "{line}");
+        // objects, nodes (gripper + spots + objects), cpu µs/update, wall µs/update, updates/s.
+        assert_eq!(numbers.len(), 5, "{line}");
         assert!(numbers[1] > numbers[0], "{line}");
-        assert!(numbers[2] > 0.0 && numbers[3] > 0.0, "{line}");
+        assert!(numbers[2..].iter().all(|x| *x > 0.0), "{line}");
     }
     assert!(out.contains("3 -> 6 objects"), "{out}");
     assert!(out.contains("6 -> 12 objects"), "{out}");
@@ -134,18 +134,18 @@ fn planner_reports_each_problem_and_the_suite_summary() {
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
     let out = text(&run.stdout);
     let p1 = fields(row(&out, "p1.pddl"));
-    // problem, status, time_s, pgs_s, search_s, length, expanded, peak_MB.
-    assert_eq!(p1.len(), 8, "{p1:?}");
+    // problem, status, time_s, cpu_s, pgs_s, search_s, length, expanded, peak_MB.
+    assert_eq!(p1.len(), 9, "{p1:?}");
     assert_eq!(p1[1], "solved");
-    assert_eq!(p1[5], "2");
+    assert_eq!(p1[6], "2");
     let p2 = fields(row(&out, "p2.pddl"));
     assert_eq!(p2[1], "solved");
-    assert!(p2[5].parse::<usize>().unwrap() >= 6, "{p2:?}");
+    assert!(p2[6].parse::<usize>().unwrap() >= 6, "{p2:?}");
     let p3 = fields(row(&out, "p3.pddl"));
     assert_eq!(p3[1], "unsolvable");
-    assert_eq!(p3[5], "-");
+    assert_eq!(p3[6], "-");
     assert!(
-        p1[7].parse::<f64>().unwrap() > 0.0,
+        p1[8].parse::<f64>().unwrap() > 0.0,
         "peak memory measured: {p1:?}"
     );
     assert!(out.contains("ours 2/3 solved"), "{out}");
@@ -173,11 +173,11 @@ fn planner_vs_itself_agrees_on_coverage_and_plan_length() {
     let out = text(&run.stdout);
     for problem in ["p1.pddl", "p2.pddl"] {
         let f = fields(row(&out, problem));
-        // … ours (8 fields) | theirs status, time_s, length, peak_MB | ratio.
-        assert_eq!(f.len(), 13, "{f:?}");
-        assert_eq!(f[8], "solved", "{f:?}");
-        assert_eq!(f[5], f[10], "same planner, same plan length: {f:?}");
-        assert!(f[12].parse::<f64>().unwrap() > 0.0, "{f:?}");
+        // … ours (9 fields) | theirs status, time_s, cpu_s, length, peak_MB | ratio, cpu ratio.
+        assert_eq!(f.len(), 16, "{f:?}");
+        assert_eq!(f[9], "solved", "{f:?}");
+        assert_eq!(f[6], f[12], "same planner, same plan length: {f:?}");
+        assert!(f[14].parse::<f64>().unwrap() > 0.0, "{f:?}");
     }
     assert!(out.contains("theirs 2/2 solved"), "{out}");
     assert!(out.contains("both solve 2/2"), "{out}");
@@ -203,9 +203,10 @@ fn a_competitor_past_the_time_limit_is_killed_and_one_without_a_plan_is_unsolved
     let out = text(&slow.stdout);
     let line = row(&out, "p1.pddl");
     assert!(line.contains("| time limit"), "{line}");
-    // The killed shell's descendants were never reaped: their memory is unknown (field 12, as
-    // the status "time limit" is two fields).
-    assert_eq!(fields(line)[12], "-", "{line}");
+    // The killed shell's descendants were never reaped: their CPU time and memory are unknown
+    // (fields 12 and 14: the status "time limit" is two fields).
+    let f = fields(line);
+    assert_eq!((f[12], f[14]), ("-", "-"), "{line}");
     assert!(out.contains("theirs 0/1 solved"), "{out}");
     assert!(out.contains("both solve 0/1"), "{out}");
 
@@ -234,8 +235,8 @@ fn a_competitor_writing_sas_plan_is_counted_by_its_action_lines() {
     assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
     let out = text(&run.stdout);
     let f = fields(row(&out, "p1.pddl"));
-    assert_eq!(f[8], "solved", "{f:?}");
-    assert_eq!(f[10], "3", "{f:?}");
+    assert_eq!(f[9], "solved", "{f:?}");
+    assert_eq!(f[12], "3", "{f:?}");
     assert!(out.contains("plan length ours/theirs 0.67 (2/3)"), "{out}");
 }
 

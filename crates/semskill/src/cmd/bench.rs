@@ -123,24 +123,51 @@ fn load_average() -> String {
 // bench core
 // ---------------------------------------------------------------------------------------------
 
-/// Runs `step` repeatedly (after a warm-up of a tenth of the time) until at least `min` has
-/// passed; returns the mean time per call.
-fn time_per_call(min: Duration, mut step: impl FnMut()) -> Duration {
-    let warm_up = Instant::now();
-    while warm_up.elapsed() < min / 10 {
+/// CPU time of the calling thread (unaffected by other processes sharing the cores).
+fn thread_cpu_time() -> Duration {
+    // SAFETY: timespec is plain old data; clock_gettime writes only into it.
+    let mut now: libc::timespec = unsafe { std::mem::zeroed() };
+    let r = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) };
+    if r != 0 {
+        return Duration::ZERO;
+    }
+    Duration::new(
+        u64::try_from(now.tv_sec).unwrap_or(0),
+        u32::try_from(now.tv_nsec).unwrap_or(0),
+    )
+}
+
+/// Mean cost of one call: wall-clock time and this thread's CPU time. On a loaded machine the
+/// wall time includes waiting for a core; the CPU time is the cost on one core.
+#[derive(Debug, Clone, Copy)]
+struct PerCall {
+    wall: Duration,
+    cpu: Duration,
+}
+
+/// Runs `step` repeatedly (after a warm-up of a tenth of the time) until at least `min` of CPU
+/// time has passed; returns the mean cost per call.
+fn time_per_call(min: Duration, mut step: impl FnMut()) -> PerCall {
+    let warm_up = thread_cpu_time();
+    while thread_cpu_time().saturating_sub(warm_up) < min / 10 {
         step();
     }
     let mut calls: u32 = 0;
     let mut batch: u32 = 1;
     let start = Instant::now();
+    let cpu_start = thread_cpu_time();
     loop {
         for _ in 0..batch {
             step();
         }
         calls = calls.saturating_add(batch);
-        let elapsed = start.elapsed();
-        if elapsed >= min {
-            return elapsed / calls.max(1);
+        let cpu = thread_cpu_time().saturating_sub(cpu_start);
+        if cpu >= min {
+            let calls = calls.max(1);
+            return PerCall {
+                wall: start.elapsed() / calls,
+                cpu: cpu / calls,
+            };
         }
         // Read the clock rarely for fast steps, often enough to stop near `min`.
         batch = batch.saturating_mul(2).min(1 << 16);
@@ -161,10 +188,13 @@ fn core(sizes: &[usize], min_seconds: f64) -> CmdResult {
         load_average()
     );
     println!();
-    println!("network update, synthetic grid scene (one frame per update, t advancing):");
+    println!("network update, synthetic grid scene (one frame per update, t advancing);");
     println!(
-        "{:>8} {:>8} {:>12} {:>12}",
-        "objects", "nodes", "us/update", "updates/s"
+        "cpu = this thread's CPU time (one core), wall = clock time (includes waiting for a core):"
+    );
+    println!(
+        "{:>8} {:>8} {:>12} {:>12} {:>14}",
+        "objects", "nodes", "cpu_us/upd", "wall_us/upd", "updates/s(cpu)"
     );
     let mut measured: Vec<(usize, Duration)> = Vec::new();
     for &objects in sizes {
@@ -177,16 +207,17 @@ fn core(sizes: &[usize], min_seconds: f64) -> CmdResult {
         });
         black_box(network.snapshot());
         println!(
-            "{:>8} {:>8} {:>12.2} {:>12.0}",
+            "{:>8} {:>8} {:>12.2} {:>12.2} {:>14.0}",
             objects,
             nodes,
-            micros(per_update),
-            1.0 / per_update.as_secs_f64()
+            micros(per_update.cpu),
+            micros(per_update.wall),
+            1.0 / per_update.cpu.as_secs_f64()
         );
-        measured.push((objects, per_update));
+        measured.push((objects, per_update.cpu));
     }
     println!();
-    println!("growth of the update time between sizes:");
+    println!("growth of the update time (cpu) between sizes:");
     for pair in measured.windows(2) {
         let [(n1, t1), (n2, t2)] = pair else { continue };
         let size_ratio = *n2 as f64 / *n1 as f64;
@@ -200,7 +231,7 @@ fn core(sizes: &[usize], min_seconds: f64) -> CmdResult {
     if let Some((_, t)) = measured.iter().find(|(n, _)| *n == 1000) {
         let rate = 1.0 / t.as_secs_f64();
         println!(
-            "  target: >= {TARGET_UPDATES_PER_S_AT_1000:.0} updates/s at 1000 objects: {rate:.0} ({})",
+            "  target: >= {TARGET_UPDATES_PER_S_AT_1000:.0} updates/s at 1000 objects on one core: {rate:.0} ({})",
             if rate >= TARGET_UPDATES_PER_S_AT_1000 { "met" } else { "NOT met" }
         );
     }
@@ -284,10 +315,12 @@ fn learn_bench(min: Duration) -> CmdResult<()> {
     let learning = time_per_call(min, || {
         black_box(skill::learn_skill(&demo, &vocabulary).ok());
     });
-    let total = segmentation + learning;
+    let total = segmentation.cpu + learning.cpu;
+    let total_wall = segmentation.wall + learning.wall;
     let share = |part: Duration| 100.0 * part.as_secs_f64() / total.as_secs_f64();
+    let (network_only, segmentation, learning) = (network_only.cpu, segmentation.cpu, learning.cpu);
     println!(
-        "learning one demonstration ({} frames, paper cell, pick of cube_yellow -> skill `{}`, {} waypoints):",
+        "learning one demonstration ({} frames, paper cell, pick of cube_yellow -> skill `{}`, {} waypoints), cpu time:",
         frames.len(),
         learned.kind.base_name().unwrap_or("other"),
         demo.waypoints.len()
@@ -309,8 +342,9 @@ fn learn_bench(min: Duration) -> CmdResult<()> {
         share(learning)
     );
     println!(
-        "  total per demonstration {:>7.1} us; target <= {TARGET_LEARN_US:.0} us: {}",
+        "  total per demonstration {:>7.1} us (wall {:.1} us); target <= {TARGET_LEARN_US:.0} us on one core: {}",
         micros(total),
+        micros(total_wall),
         if micros(total) <= TARGET_LEARN_US {
             "met"
         } else {
@@ -395,9 +429,37 @@ enum Ending {
 #[derive(Debug, Clone, Copy)]
 struct ProcessRun {
     wall: Duration,
+    /// User + system CPU time of the child and its reaped descendants.
+    cpu: Duration,
     ending: Ending,
     /// Peak resident set size of the child and its reaped descendants, kilobytes.
     max_rss_kb: u64,
+}
+
+/// The process group of the child being measured (0: none), for the interrupt handler.
+static RUNNING_GROUP: std::sync::atomic::AtomicI32 = std::sync::atomic::AtomicI32::new(0);
+
+/// On Ctrl-C or SIGTERM, kill the measured child's group too: it is in its own process group
+/// (so that a limit kills the whole tree), which the terminal's Ctrl-C does not reach.
+extern "C" fn on_interrupt(signal: libc::c_int) {
+    let group = RUNNING_GROUP.load(std::sync::atomic::Ordering::SeqCst);
+    // SAFETY: kill and _exit are async-signal-safe.
+    unsafe {
+        if group > 0 {
+            libc::kill(-group, libc::SIGKILL);
+        }
+        libc::_exit(128 + signal);
+    }
+}
+
+fn install_interrupt_handler() {
+    let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: installs a handler that only calls async-signal-safe functions.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+        libc::signal(libc::SIGHUP, handler);
+    }
 }
 
 /// Runs `program args` in `cwd` as the leader of a new process group, with stdout and stderr
@@ -426,6 +488,7 @@ fn run_measured(
     let child = command.spawn()?;
     let pid = libc::pid_t::try_from(child.id())
         .map_err(|_| std::io::Error::other("child pid out of range"))?;
+    RUNNING_GROUP.store(pid, Ordering::SeqCst);
     let timed_out = Arc::new(AtomicBool::new(false));
     let (done, finished) = mpsc::channel::<()>();
     let watchdog = {
@@ -455,6 +518,7 @@ fn run_measured(
         }
     };
     let wall = start.elapsed();
+    RUNNING_GROUP.store(0, Ordering::SeqCst);
     let _ = done.send(());
     let _ = watchdog.join();
     // The child was reaped by wait4, not through `child`; dropping it does not wait again.
@@ -469,8 +533,13 @@ fn run_measured(
     } else {
         Ending::Exited(-1)
     };
+    let timeval = |t: libc::timeval| {
+        Duration::from_secs(u64::try_from(t.tv_sec).unwrap_or(0))
+            + Duration::from_micros(u64::try_from(t.tv_usec).unwrap_or(0))
+    };
     Ok(ProcessRun {
         wall,
+        cpu: timeval(usage.ru_utime) + timeval(usage.ru_stime),
         ending,
         max_rss_kb: u64::try_from(usage.ru_maxrss).unwrap_or(0),
     })
@@ -483,6 +552,8 @@ struct Outcome {
     solved: bool,
     /// End-to-end wall time of the process (what a user waits for).
     wall: Duration,
+    /// CPU time (None when unknown, as for memory).
+    cpu: Option<Duration>,
     plan_length: Option<usize>,
     /// None when unknown: a shell command killed at the limit leaves its descendants unreaped,
     /// so their memory never reaches the figure.
@@ -547,6 +618,7 @@ fn run_ours(entry: &SuiteProblem, options: &PlannerBench) -> CmdResult<Outcome> 
         status,
         solved,
         wall: run.wall,
+        cpu: Some(run.cpu),
         plan_length,
         max_rss_kb: Some(run.max_rss_kb),
         inner,
@@ -618,6 +690,7 @@ fn run_theirs(entry: &SuiteProblem, command: &str, limit: Duration) -> CmdResult
         status,
         solved,
         wall: run.wall,
+        cpu: (run.ending != Ending::TimedOut).then_some(run.cpu),
         plan_length,
         max_rss_kb: (run.ending != Ending::TimedOut).then_some(run.max_rss_kb),
         inner: None,
@@ -642,6 +715,13 @@ impl Row {
         let ours = self.ours.wall.as_secs_f64();
         (ours > 0.0).then(|| theirs.wall.as_secs_f64() / ours)
     }
+
+    /// Their CPU time over ours.
+    fn cpu_ratio(&self) -> Option<f64> {
+        let theirs = self.theirs.as_ref()?.cpu?.as_secs_f64();
+        let ours = self.ours.cpu?.as_secs_f64();
+        (ours > 0.0).then(|| theirs / ours)
+    }
 }
 
 fn mb(kb: Option<u64>) -> String {
@@ -659,13 +739,13 @@ fn short(status: &str, width: usize) -> String {
 
 fn print_table_header(name_width: usize, vs: bool) {
     print!(
-        "{:<name_width$} {:<12} {:>9} {:>9} {:>9} {:>7} {:>10} {:>8}",
-        "problem", "ours", "time_s", "pgs_s", "search_s", "length", "expanded", "peak_MB"
+        "{:<name_width$} {:<12} {:>9} {:>8} {:>9} {:>9} {:>7} {:>10} {:>8}",
+        "problem", "ours", "time_s", "cpu_s", "pgs_s", "search_s", "length", "expanded", "peak_MB"
     );
     if vs {
         print!(
-            " | {:<12} {:>9} {:>7} {:>8} | {:>8}",
-            "theirs", "time_s", "length", "peak_MB", "ratio"
+            " | {:<12} {:>9} {:>8} {:>7} {:>8} | {:>8} {:>8}",
+            "theirs", "time_s", "cpu_s", "length", "peak_MB", "ratio", "cpu_rat"
         );
     }
     println!();
@@ -675,11 +755,15 @@ fn print_row(row: &Row, name_width: usize) {
     let ours = &row.ours;
     let inner = ours.inner.as_ref();
     let secs = |us: Option<u64>| us.map_or("-".to_string(), |us| format!("{:.4}", us as f64 / 1e6));
+    let cpu =
+        |d: Option<Duration>| d.map_or("-".to_string(), |d| format!("{:.3}", d.as_secs_f64()));
+    let ratio = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.2}"));
     print!(
-        "{:<name_width$} {:<12} {:>9.4} {:>9} {:>9} {:>7} {:>10} {:>8}",
+        "{:<name_width$} {:<12} {:>9.4} {:>8} {:>9} {:>9} {:>7} {:>10} {:>8}",
         row.name,
         short(&ours.status, 12),
         ours.wall.as_secs_f64(),
+        cpu(ours.cpu),
         secs(inner.map(|i| i.wall_us)),
         secs(inner.map(|i| i.search_us)),
         ours.plan_length.map_or("-".to_string(), |l| l.to_string()),
@@ -688,14 +772,16 @@ fn print_row(row: &Row, name_width: usize) {
     );
     if let Some(theirs) = &row.theirs {
         print!(
-            " | {:<12} {:>9.4} {:>7} {:>8} | {:>8}",
+            " | {:<12} {:>9.4} {:>8} {:>7} {:>8} | {:>8} {:>8}",
             short(&theirs.status, 12),
             theirs.wall.as_secs_f64(),
+            cpu(theirs.cpu),
             theirs
                 .plan_length
                 .map_or("-".to_string(), |l| l.to_string()),
             mb(theirs.max_rss_kb),
-            row.ratio().map_or("-".to_string(), |r| format!("{r:.2}")),
+            ratio(row.ratio()),
+            ratio(row.cpu_ratio()),
         );
     }
     println!();
@@ -732,6 +818,7 @@ fn print_summary(label: &str, rows: &[Row]) {
     let both: Vec<&Row> = rows.iter().filter(|r| r.both_solved()).collect();
     let ratio_all = median_f64(rows.iter().filter_map(Row::ratio).collect());
     let ratio_both = median_f64(both.iter().filter_map(|r| r.ratio()).collect());
+    let cpu_ratio_both = median_f64(both.iter().filter_map(|r| r.cpu_ratio()).collect());
     let length_ours: usize = both.iter().filter_map(|r| r.ours.plan_length).sum();
     let length_theirs: usize = both
         .iter()
@@ -740,10 +827,11 @@ fn print_summary(label: &str, rows: &[Row]) {
     let fmt = |r: Option<f64>| r.map_or("-".to_string(), |r| format!("{r:.2}"));
     let length_ratio = (length_theirs > 0).then(|| length_ours as f64 / length_theirs as f64);
     println!(
-        "summary {label}: both solve {}/{n}; median time ratio theirs/ours {} on those ({} over all); plan length ours/theirs {} ({length_ours}/{length_theirs}) on those",
+        "summary {label}: both solve {}/{n}; median time ratio theirs/ours {} on those ({} over all), cpu {}; plan length ours/theirs {} ({length_ours}/{length_theirs}) on those",
         both.len(),
         fmt(ratio_both),
         fmt(ratio_all),
+        fmt(cpu_ratio_both),
         fmt(length_ratio),
     );
 }
@@ -758,6 +846,7 @@ fn planner_bench(suites: &[PathBuf], options: &PlannerBench) -> CmdResult {
     if options.every == 0 {
         return Err(bad_input("--every: expected 1 or more"));
     }
+    install_interrupt_handler();
     // List every suite first: a bad folder fails before anything is measured.
     let mut listed = Vec::new();
     for dir in suites {
@@ -786,8 +875,8 @@ fn planner_bench(suites: &[PathBuf], options: &PlannerBench) -> CmdResult {
         )),
     );
     println!(
-        "columns: time_s = end-to-end process wall time; pgs_s = parse + ground + search inside our process; peak_MB = max resident set (wait4){}",
-        if options.vs.is_some() { "; ratio = theirs/ours time_s" } else { "" }
+        "columns: time_s = end-to-end process wall time; cpu_s = user + system CPU time (wait4); pgs_s = parse + ground + search inside our process; peak_MB = max resident set (wait4){}",
+        if options.vs.is_some() { "; ratio = theirs/ours time_s; cpu_rat = theirs/ours cpu_s" } else { "" }
     );
     let mut all_rows: Vec<Row> = Vec::new();
     for (dir, problems) in &listed {
