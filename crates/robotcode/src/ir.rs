@@ -61,22 +61,49 @@ pub enum GripperCommand {
 
 /// One step of Algorithm 1 after lowering: a move or a gripper command.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Step<'a> {
-    /// Linear move to the waypoint's `frame_from_tcp`.
-    Move(&'a Pose),
+pub enum Step {
+    /// Linear move to this `frame_from_tcp` (a waypoint, or a transit pose above one).
+    Move(Pose),
     /// Gripper command after the preceding move.
     Gripper(GripperCommand),
 }
 
+/// `frame_from_tcp` raised along the frame's z axis to at least `transit_height_m`: same x, y
+/// and orientation, z = max(z, transit). Spots and cubes have z-up frames, so this is a
+/// vertical lift in the world.
+pub fn raised_to_transit(frame_from_tcp: &Pose, transit_height_m: f64) -> Pose {
+    let mut raised = *frame_from_tcp;
+    let z = &mut raised.translation.vector.z;
+    *z = z.max(transit_height_m);
+    raised
+}
+
 impl SkillProgram {
-    /// The steps of Algorithm 1 (METHOD.md §9): for each waypoint a move, followed by a
-    /// gripper command when σ differs from the previous waypoint's (for the first waypoint,
-    /// from [`SkillProgram::gripper_closed_at_start`]).
-    pub fn steps(&self) -> Vec<Step<'_>> {
-        let mut steps = Vec::with_capacity(self.waypoints.len() * 2);
+    /// The steps of Algorithm 1 (METHOD.md §9) without transit moves: for each waypoint a
+    /// move, followed by a gripper command when σ differs from the previous waypoint's (for
+    /// the first waypoint, from [`SkillProgram::gripper_closed_at_start`]).
+    pub fn steps(&self) -> Vec<Step> {
+        self.steps_with_transit(0.0)
+    }
+
+    /// [`SkillProgram::steps`] framed by transit moves, so that consecutive skills of a task
+    /// program travel above whatever stands in the cell instead of in a straight line at the
+    /// demonstrated approach height: first a move to the first waypoint raised to the transit
+    /// height (see [`raised_to_transit`]), then the demonstrated steps unchanged, then a move to
+    /// the last waypoint raised the same way. `transit_height_m` is in metres in the skill's
+    /// frame; 0 (or anything not > 0) disables the transit moves. No waypoints, no moves.
+    pub fn steps_with_transit(&self, transit_height_m: f64) -> Vec<Step> {
+        let mut steps = Vec::with_capacity(self.waypoints.len() * 2 + 2);
+        let transit = transit_height_m > 0.0;
+        if let (true, Some(first)) = (transit, self.waypoints.first()) {
+            steps.push(Step::Move(raised_to_transit(
+                &first.frame_from_tcp,
+                transit_height_m,
+            )));
+        }
         let mut closed = self.gripper_closed_at_start;
         for waypoint in &self.waypoints {
-            steps.push(Step::Move(&waypoint.frame_from_tcp));
+            steps.push(Step::Move(waypoint.frame_from_tcp));
             if waypoint.closed != closed {
                 steps.push(Step::Gripper(if waypoint.closed {
                     GripperCommand::Close
@@ -85,6 +112,12 @@ impl SkillProgram {
                 }));
                 closed = waypoint.closed;
             }
+        }
+        if let (true, Some(last)) = (transit, self.waypoints.last()) {
+            steps.push(Step::Move(raised_to_transit(
+                &last.frame_from_tcp,
+                transit_height_m,
+            )));
         }
         steps
     }
@@ -194,9 +227,56 @@ mod tests {
         assert_eq!(
             skill.steps(),
             vec![
-                Step::Move(&skill.waypoints[0].frame_from_tcp),
+                Step::Move(skill.waypoints[0].frame_from_tcp),
                 Step::Gripper(GripperCommand::Open)
             ]
         );
+    }
+
+    fn kinds(steps: &[Step]) -> Vec<String> {
+        steps
+            .iter()
+            .map(|s| match s {
+                Step::Move(p) => format!("m{:.2}", p.translation.vector.z),
+                Step::Gripper(GripperCommand::Open) => "open".into(),
+                Step::Gripper(GripperCommand::Close) => "close".into(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn transit_moves_frame_the_demonstrated_steps() {
+        let mut skill = SkillProgram {
+            name: "stack".into(),
+            params: vec!["c".into()],
+            frame: ProgramFrame::Param(0),
+            gripper_closed_at_start: true,
+            waypoints: vec![
+                waypoint(0.1, true),
+                waypoint(0.05, false),
+                waypoint(0.4, false),
+            ],
+        };
+        skill.waypoints[0].frame_from_tcp =
+            geom::pose_from_posx([30.0, -20.0, 100.0, 15.0, 170.0, -40.0]);
+        let steps = skill.steps_with_transit(0.25);
+        // The last waypoint is already above 0.25 m: its transit pose keeps its own z.
+        assert_eq!(
+            kinds(&steps),
+            ["m0.25", "m0.10", "m0.05", "open", "m0.40", "m0.40"]
+        );
+        // Only frame z differs from the first waypoint.
+        let Step::Move(raised) = &steps[0] else {
+            panic!("first step is not a move")
+        };
+        let first = &skill.waypoints[0].frame_from_tcp;
+        assert_eq!(raised.rotation, first.rotation);
+        assert_eq!(raised.translation.vector.x, first.translation.vector.x);
+        assert_eq!(raised.translation.vector.y, first.translation.vector.y);
+        // Disabled: exactly the demonstrated steps.
+        assert_eq!(skill.steps_with_transit(0.0), skill.steps());
+        assert_eq!(kinds(&skill.steps()), ["m0.10", "m0.05", "open", "m0.40"]);
+        skill.waypoints.clear();
+        assert!(skill.steps_with_transit(0.25).is_empty());
     }
 }

@@ -6,6 +6,10 @@
 //! output (`set_tool_digital_out`, 0-based: 0 or 1) or a cabinet output
 //! (`set_standard_digital_out`, 0…7). URScript blocks end with `end`; indentation is cosmetic
 //! but emitted consistently (2 spaces, as PolyScope does).
+//!
+//! Moves come from [`SkillProgram::steps_with_transit`] with [`UrConfig::transit_height_m`], as
+//! in DRL: each skill starts at its first waypoint raised to the transit height in the skill's
+//! frame and ends at its last waypoint raised the same way; the header comment states it.
 
 use std::fmt::Write as _;
 
@@ -40,6 +44,10 @@ pub struct UrConfig {
     pub close_when_on: bool,
     /// Time for the jaws to move after switching, s (≥ 0). Default 0.5.
     pub settle_s: f64,
+    /// Transit height, m (finite, ≥ 0; 0 disables): each skill starts and ends with a move to
+    /// its first / last waypoint raised along the skill frame's z axis to at least this height.
+    /// Default 0.25.
+    pub transit_height_m: f64,
 }
 
 impl Default for UrConfig {
@@ -51,6 +59,7 @@ impl Default for UrConfig {
             output: 0,
             close_when_on: true,
             settle_s: 0.5,
+            transit_height_m: 0.25,
         }
     }
 }
@@ -65,6 +74,15 @@ fn config_error(field: &str, message: String) -> Error {
 impl UrConfig {
     /// Checks speeds, the output index and the settle time, naming the field on error.
     pub fn validate(&self) -> Result<(), Error> {
+        if !(self.transit_height_m.is_finite() && self.transit_height_m >= 0.0) {
+            return Err(config_error(
+                "transit_height_m",
+                format!(
+                    "must be a finite number >= 0 (0 disables), got {}",
+                    self.transit_height_m
+                ),
+            ));
+        }
         for (field, value) in [
             ("speed_m_s", self.speed_m_s),
             ("accel_m_s2", self.accel_m_s2),
@@ -177,14 +195,14 @@ fn write_definitions(
             skill.name,
             skill.params.join(", ")
         );
-        let steps = skill.steps();
+        let steps = skill.steps_with_transit(config.transit_height_m);
         if steps.is_empty() {
             let _ = writeln!(out, "{indent}  sync()");
         }
         for step in steps {
             match step {
                 Step::Move(pose) => {
-                    let literal = pose_literal(pose).ok_or_else(|| Error::Skill {
+                    let literal = pose_literal(&pose).ok_or_else(|| Error::Skill {
                         skill: skill.name.clone(),
                         message: "a waypoint is not a finite pose".to_string(),
                     })?;
@@ -235,6 +253,17 @@ fn header(out: &mut String, config: &UrConfig) {
         },
         format_number(config.settle_s).unwrap_or_default()
     );
+    if config.transit_height_m > 0.0 {
+        let _ = writeln!(
+            out,
+            "# Transit: each skill first moves to its first waypoint raised to z >= {} m in the\n\
+             #   skill's frame (same x, y, orientation), and ends at its last waypoint raised the\n\
+             #   same way, so consecutive skills travel above the cell.",
+            format_number(config.transit_height_m).unwrap_or_default()
+        );
+    } else {
+        out.push_str("# Transit: none (transit_height_m = 0): skills join in straight lines.\n");
+    }
     out.push('\n');
 }
 
@@ -350,6 +379,17 @@ mod tests {
             ..UrConfig::default()
         };
         assert!(slow.validate().is_err());
+        for bad in [-0.1, f64::NAN] {
+            let low = UrConfig {
+                transit_height_m: bad,
+                ..UrConfig::default()
+            };
+            assert!(low
+                .validate()
+                .unwrap_err()
+                .to_string()
+                .contains("transit_height_m"));
+        }
     }
 
     #[test]
@@ -385,14 +425,27 @@ mod tests {
         )
         .unwrap();
         let literals = pose_literals(&program);
-        // Three relative waypoints in the def, then the three call arguments.
-        assert_eq!(literals.len(), 6);
-        let frame = pose_from_ur(literals[5]);
-        for (literal, expected) in literals[..3].iter().zip(&demonstrated) {
+        // Transit, three relative waypoints, transit in the def, then the three call arguments.
+        assert_eq!(literals.len(), 8);
+        let frame = pose_from_ur(literals[7]);
+        for (literal, expected) in literals[1..4].iter().zip(&demonstrated) {
             let target = frame * pose_from_ur(*literal);
             assert!(translation_distance(&target, expected) < 0.01e-3);
             assert!(rotation_angle_between(&target, expected) < 0.01f64.to_radians());
         }
+        // The transit poses are the first and last waypoints at z = 0.25 m in the frame: the
+        // first is lifted (200 mm above the frame), the last (275 mm) already high enough.
+        for (literal, waypoint) in [
+            (literals[0], &demonstrated[0]),
+            (literals[4], &demonstrated[2]),
+        ] {
+            let frame_from_waypoint = world_from_frame.inverse() * waypoint;
+            let expected = crate::ir::raised_to_transit(&frame_from_waypoint, 0.25);
+            let raised = pose_from_ur(literal);
+            assert!(translation_distance(&raised, &expected) < 1e-6);
+            assert!(rotation_angle_between(&raised, &expected) < 1e-5);
+        }
+        assert!((pose_from_ur(literals[0]).translation.vector.z - 0.25).abs() < 1e-6);
         assert!(program.contains("movel(pose_trans(s, p["));
         assert!(program.contains("set_tool_digital_out(0, False)"));
         assert!(program.ends_with("end\n\nsemskill_task()\n"));

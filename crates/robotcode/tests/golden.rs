@@ -168,7 +168,8 @@ fn golden_task_program_bistable_box_outputs() {
     let program = emit_task_program(&skills, &calls, &config).expect("emit");
     check_golden("task_program.drl", &program);
     let recorder = run_through_interpreter(&program);
-    assert_eq!(recorder.move_targets().len(), 7);
+    // pick: transit + 3 + transit; stack: transit + 4 + transit.
+    assert_eq!(recorder.move_targets().len(), 11);
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The replay requirement: a skill emitted as DRL, called with the demonstration's own frame
 //! pose and run through the strict interpreter, reproduces the demonstrated world waypoints
-//! (position ≤ 0.01 mm, rotation ≤ 0.01°), including tool-down (b = 180°) poses.
+//! (position ≤ 0.01 mm, rotation ≤ 0.01°), including tool-down (b = 180°) poses, between the
+//! two transit moves (first / last waypoint raised in the skill's frame) or without them.
 
 use geom::{pose_from_posx, rotation_angle_between, translation_distance, Pose};
 use proptest::prelude::*;
@@ -110,54 +111,138 @@ fn call_of(case: &Case) -> TaskCall {
     }
 }
 
+/// Emits `case` with `config`, runs it through the interpreter and checks the replay: with a
+/// transit height the move targets are [first waypoint raised] + the demonstrated waypoints +
+/// [last waypoint raised], the raised ones differing from their waypoint only in frame z;
+/// without one, exactly the demonstrated waypoints.
+fn check_replay(case: &Case, config: &DrlConfig) -> Result<(), TestCaseError> {
+    let skill = skill_of(case);
+    let program = emit_task_program(std::slice::from_ref(&skill), &[call_of(case)], config)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let mut recorder = RecordingController::default();
+    let stats = interp::run(&program, &mut recorder)
+        .map_err(|e| TestCaseError::fail(format!("{e}\n{program}")))?;
+    let targets = recorder.move_targets();
+    let transit_m = config.transit_height_mm / 1000.0;
+    let transit = transit_m > 0.0;
+    let extra = if transit { 1 } else { 0 };
+    prop_assert_eq!(targets.len(), case.demonstration.len() + 2 * extra);
+    let demonstrated_targets = &targets[extra..targets.len() - extra];
+    for (i, (target, (demonstrated, _))) in demonstrated_targets
+        .iter()
+        .zip(&case.demonstration)
+        .enumerate()
+    {
+        let distance = translation_distance(target, demonstrated);
+        let angle = rotation_angle_between(target, demonstrated);
+        prop_assert!(
+            distance <= POSITION_TOLERANCE_M,
+            "waypoint {} off by {} mm\n{}",
+            i,
+            distance * 1e3,
+            program
+        );
+        prop_assert!(
+            angle <= ROTATION_TOLERANCE_RAD,
+            "waypoint {} off by {} deg\n{}",
+            i,
+            angle.to_degrees(),
+            program
+        );
+    }
+    if transit {
+        let world_from_frame = match case.frame_param {
+            Some(_) => case.world_from_frame,
+            None => Pose::identity(),
+        };
+        let frame_from_world = world_from_frame.inverse();
+        let raised = [
+            (targets[0], &skill.waypoints[0]),
+            (
+                targets[targets.len() - 1],
+                &skill.waypoints[skill.waypoints.len() - 1],
+            ),
+        ];
+        for (name, (target, waypoint)) in ["first", "last"].iter().zip(raised) {
+            let frame_from_target = frame_from_world * target;
+            let got = frame_from_target.translation.vector;
+            let want = waypoint.frame_from_tcp.translation.vector;
+            let want_z = want.z.max(transit_m);
+            prop_assert!(
+                (got.x - want.x).abs() <= POSITION_TOLERANCE_M
+                    && (got.y - want.y).abs() <= POSITION_TOLERANCE_M
+                    && (got.z - want_z).abs() <= POSITION_TOLERANCE_M,
+                "{} transit at {:?}, expected ({}, {}, {})\n{}",
+                name,
+                got,
+                want.x,
+                want.y,
+                want_z,
+                program
+            );
+            let angle = frame_from_target
+                .rotation
+                .angle_to(&waypoint.frame_from_tcp.rotation);
+            prop_assert!(
+                angle <= ROTATION_TOLERANCE_RAD,
+                "{} transit turned by {} deg\n{}",
+                name,
+                angle.to_degrees(),
+                program
+            );
+        }
+    }
+    // The gripper switches exactly where σ changes, after the move to that waypoint; the
+    // transit moves carry no gripper command.
+    let mut expected = Vec::new();
+    if transit {
+        expected.push("move");
+    }
+    let mut closed = case.closed_at_start;
+    for (_, now_closed) in &case.demonstration {
+        expected.push("move");
+        if *now_closed != closed {
+            expected.push(if *now_closed { "close" } else { "open" });
+            closed = *now_closed;
+        }
+    }
+    if transit {
+        expected.push("move");
+    }
+    let mut got = Vec::new();
+    for event in &recorder.events {
+        match event {
+            ControllerEvent::Move { .. } => got.push("move"),
+            ControllerEvent::Output {
+                index: 1, on: true, ..
+            } => got.push("close"),
+            ControllerEvent::Output {
+                index: 1,
+                on: false,
+                ..
+            } => got.push("open"),
+            ControllerEvent::Output { .. } => prop_assert!(false, "unexpected output {:?}", event),
+            ControllerEvent::Wait(_) => {}
+        }
+    }
+    prop_assert_eq!(got, expected);
+    prop_assert!(stats.user_coords_allocated <= 1);
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(512))]
 
     #[test]
     fn replay_reproduces_the_demonstrated_waypoints(case in case_strategy()) {
-        let config = DrlConfig::default();
-        let skill = skill_of(&case);
-        let program = emit_task_program(&[skill], &[call_of(&case)], &config)
-            .map_err(|e| TestCaseError::fail(e.to_string()))?;
-        let mut recorder = RecordingController::default();
-        let stats = interp::run(&program, &mut recorder)
-            .map_err(|e| TestCaseError::fail(format!("{e}\n{program}")))?;
-        let targets = recorder.move_targets();
-        prop_assert_eq!(targets.len(), case.demonstration.len());
-        for (i, (target, (demonstrated, _))) in targets.iter().zip(&case.demonstration).enumerate() {
-            let distance = translation_distance(target, demonstrated);
-            let angle = rotation_angle_between(target, demonstrated);
-            prop_assert!(
-                distance <= POSITION_TOLERANCE_M,
-                "waypoint {} off by {} mm\n{}", i, distance * 1e3, program
-            );
-            prop_assert!(
-                angle <= ROTATION_TOLERANCE_RAD,
-                "waypoint {} off by {} deg\n{}", i, angle.to_degrees(), program
-            );
-        }
-        // The gripper switches exactly where σ changes, after the move to that waypoint.
-        let mut expected = Vec::new();
-        let mut closed = case.closed_at_start;
-        for (_, now_closed) in &case.demonstration {
-            expected.push("move");
-            if *now_closed != closed {
-                expected.push(if *now_closed { "close" } else { "open" });
-                closed = *now_closed;
-            }
-        }
-        let mut got = Vec::new();
-        for event in &recorder.events {
-            match event {
-                ControllerEvent::Move { .. } => got.push("move"),
-                ControllerEvent::Output { index: 1, on: true, .. } => got.push("close"),
-                ControllerEvent::Output { index: 1, on: false, .. } => got.push("open"),
-                ControllerEvent::Output { .. } => prop_assert!(false, "unexpected output {:?}", event),
-                ControllerEvent::Wait(_) => {}
-            }
-        }
-        prop_assert_eq!(got, expected);
-        prop_assert!(stats.user_coords_allocated <= 1);
+        let with_transit = DrlConfig::default();
+        prop_assert!(with_transit.transit_height_mm > 0.0);
+        check_replay(&case, &with_transit)?;
+        let without_transit = DrlConfig {
+            transit_height_mm: 0.0,
+            ..DrlConfig::default()
+        };
+        check_replay(&case, &without_transit)?;
     }
 }
 
@@ -193,10 +278,16 @@ fn calling_a_skill_many_times_does_not_leak_user_coordinates() {
     let stats = interp::run(&program, &mut recorder).unwrap();
     assert_eq!(stats.user_coords_allocated, 1);
     assert_eq!(stats.user_coord_overwrites, 100);
-    assert_eq!(stats.moves, 200);
+    // Per call: transit, two waypoints, transit.
+    assert_eq!(stats.moves, 400);
     // The last call went to its own cube, not a stale frame.
-    let last = recorder.move_targets()[199];
+    let targets = recorder.move_targets();
+    let last = targets[398];
     let expected = pose_from_posx([499.0, 0.0, 45.0, 0.0, 180.0, -99.0]);
     assert!(translation_distance(&last, &expected) < 1e-9);
     assert!(rotation_angle_between(&last, &expected) < 1e-9);
+    // And left it 250 mm above the cube's frame (cube at z = 25 mm).
+    let transit = pose_from_posx([499.0, 0.0, 275.0, 0.0, 180.0, -99.0]);
+    assert!(translation_distance(&targets[399], &transit) < 1e-9);
+    assert!(rotation_angle_between(&targets[399], &transit) < 1e-9);
 }

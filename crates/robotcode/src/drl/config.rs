@@ -1,4 +1,5 @@
-//! Site configuration of the DRL backend: speeds, accelerations and the gripper's wiring.
+//! Site configuration of the DRL backend: speeds, accelerations, transit height and the
+//! gripper's wiring.
 //!
 //! Defaults are the paper's cell: a Camozzi pneumatic parallel gripper behind a monostable
 //! valve on flange (tool) digital output 1, output ON closes, 0.5 s settle time, moderate
@@ -25,6 +26,12 @@ pub struct DrlConfig {
     pub linear_accel_mm_s2: f64,
     /// Angular TCP acceleration, deg/s² (`set_accx` second argument). Default 60.
     pub angular_accel_deg_s2: f64,
+    /// Transit height, mm (finite, ≥ 0; 0 disables). Each skill starts with a move to its
+    /// first waypoint and ends with a move to its last waypoint, both raised along the skill
+    /// frame's z axis to at least this height (same x, y and orientation), so that a task
+    /// program's consecutive skills travel above the cell (e.g. a two-cube stack) instead of
+    /// in a straight line at the demonstrated approach height. Default 250.
+    pub transit_height_mm: f64,
     /// How the gripper's valve is wired.
     pub gripper: GripperWiring,
 }
@@ -69,6 +76,7 @@ impl Default for DrlConfig {
             angular_speed_deg_s: 30.0,
             linear_accel_mm_s2: 200.0,
             angular_accel_deg_s2: 60.0,
+            transit_height_mm: 250.0,
             gripper: GripperWiring::default(),
         }
     }
@@ -113,6 +121,15 @@ impl DrlConfig {
         positive("angular_speed_deg_s", self.angular_speed_deg_s, "deg/s")?;
         positive("linear_accel_mm_s2", self.linear_accel_mm_s2, "mm/s^2")?;
         positive("angular_accel_deg_s2", self.angular_accel_deg_s2, "deg/s^2")?;
+        if !(self.transit_height_mm.is_finite() && self.transit_height_mm >= 0.0) {
+            return Err(config_error(
+                "transit_height_mm",
+                format!(
+                    "must be a finite number >= 0 mm (0 disables), got {}",
+                    self.transit_height_mm
+                ),
+            ));
+        }
         self.gripper.validate()
     }
 }
@@ -186,6 +203,18 @@ mod tests {
         assert_eq!(config.gripper.output, 1);
         assert_eq!(config.gripper.valve, Valve::Monostable);
         assert_eq!(config.gripper.settle_s, 0.5);
+        assert_eq!(config.transit_height_mm, 250.0);
+    }
+
+    #[test]
+    fn transit_height_must_be_finite_and_not_negative() {
+        let mut config: DrlConfig = toml::from_str("transit_height_mm = 0.0\n").unwrap();
+        config.validate().unwrap();
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            config.transit_height_mm = bad;
+            let text = config.validate().unwrap_err().to_string();
+            assert!(text.contains("transit_height_mm"), "{text}");
+        }
     }
 
     #[test]

@@ -6,6 +6,12 @@
 //! module level (only when a skill needs one) → one `def` per skill. A skill in a parameter's
 //! frame re-targets that single user coordinate with `overwrite_user_cart_coord` on each call,
 //! so ids never leak however often a plan calls it.
+//!
+//! Each skill's moves come from [`SkillProgram::steps_with_transit`] with
+//! [`DrlConfig::transit_height_mm`]: a move to the first waypoint raised to the transit height
+//! in the skill's frame, the demonstrated waypoints and gripper commands, a move to the last
+//! waypoint raised the same way. Consecutive skills thus meet above the cell; the module's
+//! header comment states the height.
 
 pub mod config;
 pub mod interp;
@@ -135,7 +141,7 @@ fn write_gripper_helpers(out: &mut String, config: &DrlConfig) -> Result<(), Err
     Ok(())
 }
 
-fn write_skill(out: &mut String, skill: &SkillProgram) -> Result<(), Error> {
+fn write_skill(out: &mut String, skill: &SkillProgram, transit_height_m: f64) -> Result<(), Error> {
     let frame_text = match skill.frame {
         ProgramFrame::World => "world frame (ref=DR_WORLD)".to_string(),
         ProgramFrame::Param(index) => format!(
@@ -166,14 +172,14 @@ fn write_skill(out: &mut String, skill: &SkillProgram) -> Result<(), Error> {
             USER_COORD_VAR
         }
     };
-    let steps = skill.steps();
+    let steps = skill.steps_with_transit(transit_height_m);
     if steps.is_empty() && skill.frame == ProgramFrame::World {
         out.push_str("    pass\n");
     }
     for step in steps {
         match step {
             Step::Move(pose) => {
-                let literal = posx_literal(pose).ok_or_else(|| Error::Skill {
+                let literal = posx_literal(&pose).ok_or_else(|| Error::Skill {
                     skill: skill.name.clone(),
                     message: "a waypoint is not a finite pose".to_string(),
                 })?;
@@ -207,6 +213,17 @@ pub fn emit_module(skills: &[SkillProgram], config: &DrlConfig) -> Result<String
          #   bound to each parameter.\n",
     );
     let _ = writeln!(out, "# Gripper: {}.", gripper_description(config));
+    if config.transit_height_mm > 0.0 {
+        let _ = writeln!(
+            out,
+            "# Transit: each skill first moves to its first waypoint raised to z >= {} mm in the\n\
+             #   skill's frame (same x, y, orientation), and ends at its last waypoint raised the\n\
+             #   same way, so consecutive skills travel above the cell.",
+            number(config.transit_height_mm, "transit_height_mm")?
+        );
+    } else {
+        out.push_str("# Transit: none (transit_height_mm = 0): skills join in straight lines.\n");
+    }
     let _ = writeln!(
         out,
         "# Skills: {}",
@@ -251,7 +268,7 @@ pub fn emit_module(skills: &[SkillProgram], config: &DrlConfig) -> Result<String
         out.push('\n');
     }
     for skill in skills {
-        write_skill(&mut out, skill)?;
+        write_skill(&mut out, skill, config.transit_height_mm / 1000.0)?;
     }
     // One trailing newline, not a blank line.
     while out.ends_with("\n\n") {
@@ -420,6 +437,21 @@ mod tests {
         let stats = interp::run(&program, &mut recorder).unwrap();
         assert_eq!(stats.moves, 0);
         assert_eq!(stats.function_calls, 2);
+    }
+
+    #[test]
+    fn header_states_the_transit_height_or_its_absence() {
+        let skills = [skill("a", &["g"], ProgramFrame::World)];
+        let on = emit_module(&skills, &DrlConfig::default()).unwrap();
+        assert!(on.contains("z >= 250.0000 mm"), "{on}");
+        assert_eq!(on.matches("movel(").count(), 3);
+        let off = DrlConfig {
+            transit_height_mm: 0.0,
+            ..DrlConfig::default()
+        };
+        let off = emit_module(&skills, &off).unwrap();
+        assert!(off.contains("# Transit: none"), "{off}");
+        assert_eq!(off.matches("movel(").count(), 1);
     }
 
     #[test]
