@@ -103,8 +103,8 @@ pub struct Planner {
 /// Configuration names accepted by `Planner::from_config`.
 pub const CONFIGS: &[&str] = &[
     "lama-first",
-    "lama-lm",
-    "lama-lm-pref",
+    "lama-first-lmpref",
+    "lazy-greedy-ff-post",
     "ff-ehc",
     "lazy-greedy-ff-typed",
     "lazy-greedy-ff",
@@ -117,8 +117,10 @@ pub const CONFIGS: &[&str] = &[
 
 impl Planner {
     /// Builds a configuration by name (see `CONFIGS`). `lama-first` is the default satisficing
-    /// planner (lazy greedy h_FF with preferred operators and boosting, plan post-processing);
-    /// `astar-lmcut` the default optimal one.
+    /// planner (lazy greedy with h_FF and landmark count h_LM in alternating open lists,
+    /// h_FF's preferred operators and boosting, plan post-processing; `lama-first-lmpref` also
+    /// prefers operators achieving needed landmarks; `lazy-greedy-ff-post` is the same search
+    /// without landmarks); `astar-lmcut` the default optimal one.
     pub fn from_config(name: &str) -> Result<Planner, Error> {
         let greedy = |lazy, preferred| {
             SearchKind::Greedy(GreedyConfig {
@@ -133,9 +135,9 @@ impl Planner {
             ..GreedyConfig::default()
         });
         let (search, heuristic, postprocess) = match name {
-            "lama-first" | "default" => (greedy(true, true), "ff", true),
-            "lama-lm" => (SearchKind::Lama(LamaConfig::default()), "ff", true),
-            "lama-lm-pref" => (
+            "lama-first" | "default" => (SearchKind::Lama(LamaConfig::default()), "ff", true),
+            "lazy-greedy-ff-post" => (greedy(true, true), "ff", true),
+            "lama-first-lmpref" => (
                 SearchKind::Lama(LamaConfig {
                     landmark_preferred: true,
                     ..LamaConfig::default()
