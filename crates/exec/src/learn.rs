@@ -5,7 +5,7 @@ use crate::error::Error;
 use semnet::{NetworkConfig, SemanticNetwork, Vocabulary};
 use sensing::{Frame, Header};
 use skill::library::Added;
-use skill::{learn_skill, Demonstration, Library, Segmenter};
+use skill::{learn_skill, Demonstration, Library, SegmentOptions, Segmenter};
 
 /// The demonstrations of one recording, the vocabulary its network grounds, and warnings.
 #[derive(Debug, Clone)]
@@ -16,7 +16,8 @@ pub struct LearnedFrames {
     pub warnings: Vec<String>,
 }
 
-/// Streams `frames` through a fresh semantic network and cuts them into demonstrations.
+/// Streams `frames` through a fresh semantic network and cuts them into demonstrations,
+/// splitting non-atomic ones at the top of each carry (`SegmentOptions::default()`).
 ///
 /// `name` names the recording in errors and in each demonstration's source; frame `i` is
 /// line `i + 2` (the header is line 1), as in a `semskill-demo` file.
@@ -29,8 +30,23 @@ pub fn learn_frames<'a, I>(
 where
     I: IntoIterator<Item = &'a Frame>,
 {
+    learn_frames_with(name, header, frames, config, SegmentOptions::default())
+}
+
+/// [`learn_frames`] with explicit segmentation options (`split_non_atomic: false` keeps one
+/// demonstration per start/stop, as in the paper).
+pub fn learn_frames_with<'a, I>(
+    name: &str,
+    header: &Header,
+    frames: I,
+    config: &NetworkConfig,
+    options: SegmentOptions,
+) -> Result<LearnedFrames, Error>
+where
+    I: IntoIterator<Item = &'a Frame>,
+{
     let mut network = SemanticNetwork::new(header, config);
-    let mut segmenter = Segmenter::new(name);
+    let mut segmenter = Segmenter::with_options(name, options);
     let mut demonstrations = Vec::new();
     for (index, frame) in frames.into_iter().enumerate() {
         let line = index + 2;

@@ -20,7 +20,8 @@ pub use error::{Context, Error};
 pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
 pub use library::{learn_skill, Library, Skill, SkillKind};
 pub use lift::{LiftedAtom, LiftedSkill, Parameter};
-pub use recording::learn_recording;
+pub use recording::{learn_recording, learn_recording_with};
 pub use segment::{
-    segment_frames, Demonstration, NetworkStep, Segmented, Segmenter, Source, Unfinished, Waypoint,
+    segment_frames, segment_frames_with, Demonstration, NetworkStep, SegmentOptions, Segmented,
+    Segmenter, Source, Unfinished, Waypoint,
 };

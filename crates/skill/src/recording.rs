@@ -1,7 +1,7 @@
 //! Driving the semantic network over a recording: the convenience entry of the learner.
 
 use crate::error::Error;
-use crate::segment::{segment_frames, NetworkStep, Segmented};
+use crate::segment::{segment_frames_with, NetworkStep, SegmentOptions, Segmented};
 use semnet::Snapshot;
 use sensing::Frame;
 
@@ -16,8 +16,8 @@ impl NetworkStep for semnet::SemanticNetwork {
 }
 
 /// Grounds a recording through a fresh [`semnet::SemanticNetwork`] and cuts it into
-/// demonstrations. `frames` are (1-based line, frame); the vocabulary to learn with is
-/// `SemanticNetwork::new(header, config).vocabulary()`.
+/// demonstrations, splitting non-atomic ones. `frames` are (1-based line, frame); the
+/// vocabulary to learn with is `SemanticNetwork::new(header, config).vocabulary()`.
 pub fn learn_recording<I, F>(
     recording: &str,
     header: &sensing::Header,
@@ -28,6 +28,21 @@ where
     I: IntoIterator<Item = (usize, F)>,
     F: std::borrow::Borrow<Frame>,
 {
+    learn_recording_with(recording, header, config, frames, SegmentOptions::default())
+}
+
+/// [`learn_recording`] with explicit segmentation options.
+pub fn learn_recording_with<I, F>(
+    recording: &str,
+    header: &sensing::Header,
+    config: &semnet::NetworkConfig,
+    frames: I,
+    options: SegmentOptions,
+) -> Result<Segmented, Error>
+where
+    I: IntoIterator<Item = (usize, F)>,
+    F: std::borrow::Borrow<Frame>,
+{
     let mut network = semnet::SemanticNetwork::new(header, config);
-    segment_frames(recording, &mut network, frames)
+    segment_frames_with(recording, &mut network, frames, options)
 }

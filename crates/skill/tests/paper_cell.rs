@@ -1,6 +1,8 @@
 //! Golden test: the four atomic actions of METHOD.md §7b (pick, place, stack, unstack), and a
 //! non-atomic pick-and-place, each learned from a noisy demonstration generated with the
-//! scripted cell and grounded through the semantic network.
+//! scripted cell and grounded through the semantic network. By default the pick-and-place is
+//! split at its carry's top into a pick and a place that duplicate the atomic ones; keeping
+//! non-atomic demonstrations (the paper's behaviour) learns it as one `pick_and_place`.
 
 mod common;
 
@@ -9,7 +11,8 @@ use semnet::NetworkConfig;
 use sensing::noise::CameraNoise;
 use sensing::synth::{paper_cell_header, Script, PAPER_CUBE_SIZE_M};
 use skill::library::Added;
-use skill::{learn_recording, learn_skill, FrameAt, Library, Skill, SkillKind};
+use skill::{learn_recording, learn_recording_with, learn_skill};
+use skill::{FrameAt, Library, SegmentOptions, Skill, SkillKind};
 
 const SEED: u64 = 7;
 
@@ -46,19 +49,28 @@ fn session() -> Script {
     script
 }
 
+/// The session learned keeping non-atomic demonstrations whole (the paper's behaviour).
 fn learned() -> (Library, Vec<Added>) {
+    learned_with(SegmentOptions {
+        split_non_atomic: false,
+    })
+}
+
+fn learned_with(options: SegmentOptions) -> (Library, Vec<Added>) {
     let script = session();
     let config = NetworkConfig::default();
     let frames = script.frames();
-    let segmented = learn_recording(
+    let segmented = learn_recording_with(
         "cell.jsonl",
         script.header(),
         &config,
         frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
+        options,
     )
     .expect("segments");
     assert_eq!(segmented.unfinished, None);
-    assert_eq!(segmented.demonstrations.len(), 7);
+    let expected = if options.split_non_atomic { 8 } else { 7 };
+    assert_eq!(segmented.demonstrations.len(), expected);
     let vocab = cell_vocabulary();
     let mut lib = Library::new();
     let mut outcomes = Vec::new();
@@ -247,11 +259,83 @@ fn summary(lib: &Library) -> String {
 }
 
 #[test]
+fn the_pick_and_place_splits_into_the_atomic_pick_and_place() {
+    let (lib, outcomes) = learned_with(SegmentOptions::default());
+    let names: Vec<String> = outcomes
+        .iter()
+        .map(|o| match o {
+            Added::Kept(n) => n.clone(),
+            Added::Pruned { duplicate_of } => format!("={duplicate_of}"),
+        })
+        .collect();
+    // The split parts have the precondition and effects of the atomic pick and place
+    // (pruning compares exactly those); their frames follow the same branches.
+    assert_eq!(
+        names,
+        ["pick", "place", "=pick", "stack", "unstack", "=place", "=pick", "=place"]
+    );
+    assert!(lib.skills.iter().all(|s| s.kind != SkillKind::PickAndPlace));
+    let parts: Vec<Skill> = {
+        let script = session();
+        let frames = script.frames();
+        let segmented = learn_recording(
+            "cell.jsonl",
+            script.header(),
+            &NetworkConfig::default(),
+            frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
+        )
+        .expect("segments");
+        segmented.demonstrations[6..]
+            .iter()
+            .map(|d| learn_skill(d, &cell_vocabulary()).expect("learns"))
+            .collect()
+    };
+    let (pick, place) = (&parts[0], &parts[1]);
+    let get = |n: &str| lib.get(n).unwrap_or_else(|| panic!("{n} learned"));
+    for (part, atomic) in [(pick, get("pick")), (place, get("place"))] {
+        assert_eq!(part.kind, atomic.kind);
+        assert_eq!(part.frame.branch, atomic.frame.branch);
+        assert_eq!(
+            (part.frame.parameter.as_deref(), part.frame.at),
+            (atomic.frame.parameter.as_deref(), atomic.frame.at)
+        );
+        assert_eq!(atoms(&part.precondition), atoms(&atomic.precondition));
+        assert_eq!(atoms(&part.add), atoms(&atomic.add));
+        assert_eq!(atoms(&part.delete), atoms(&atomic.delete));
+    }
+    let bound = |s: &Skill, p: &str| {
+        s.parameters
+            .iter()
+            .find(|q| q.name == p)
+            .map(|q| q.bound_to.clone())
+    };
+    assert_eq!(bound(pick, "x").as_deref(), Some("cube_b"));
+    assert_eq!(bound(pick, "s").as_deref(), Some("spot_b"));
+    assert_eq!(bound(place, "s").as_deref(), Some("spot_a"));
+    assert!(!pick.gripper_closed_at_start && place.gripper_closed_at_start);
+    assert_eq!(pick.source.last_line + 1, place.source.first_line);
+    // Waypoints tile the demonstrated ones: the pick ends with the lift, the place starts
+    // from it.
+    let (kept, _) = learned();
+    let whole = kept.get("pick_and_place").expect("pick_and_place learned");
+    assert_eq!(pick.source.first_line, whole.source.first_line);
+    assert_eq!(place.source.last_line, whole.source.last_line);
+    assert_eq!(
+        pick.waypoints.len() + place.waypoints.len(),
+        whole.waypoints.len()
+    );
+    assert!(pick.waypoints.last().is_some_and(|w| w.closed));
+
+    common::check_golden("paper_cell.split.summary.txt", &summary(&lib));
+}
+
+#[test]
 fn waypoints_replay_from_the_frame_pose() {
     let (lib, _) = learned();
+    let (split, _) = learned_with(SegmentOptions::default());
     let script = session();
     let frames = script.frames();
-    for skill in &lib.skills {
+    for skill in lib.skills.iter().chain(&split.skills) {
         let world_from_frame = skill.frame.world_from_frame.to_pose();
         let demo_waypoints: Vec<&sensing::Frame> = frames
             [skill.source.first_line - 2..skill.source.last_line - 1]
