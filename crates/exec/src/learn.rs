@@ -45,31 +45,78 @@ pub fn learn_frames_with<'a, I>(
 where
     I: IntoIterator<Item = &'a Frame>,
 {
-    let mut network = SemanticNetwork::new(header, config);
-    let mut segmenter = Segmenter::with_options(name, options);
-    let mut demonstrations = Vec::new();
+    let mut learner = FrameLearner::new(name, header, config, options);
     for (index, frame) in frames.into_iter().enumerate() {
-        let line = index + 2;
-        segmenter.before_update(line, frame, || network.snapshot())?;
-        network.update(frame);
-        if let Some(demo) = segmenter.after_update(line, frame, || network.snapshot())? {
-            demonstrations.push(demo);
+        learner.push(index + 2, frame)?;
+    }
+    Ok(learner.finish())
+}
+
+/// The network and the segmenter of one recording, fed one frame at a time: what
+/// [`learn_frames`] runs over frames in memory and `semskill learn` over a streamed file.
+pub struct FrameLearner {
+    name: String,
+    network: SemanticNetwork,
+    segmenter: Segmenter,
+    demonstrations: Vec<Demonstration>,
+    frames: usize,
+}
+
+impl FrameLearner {
+    pub fn new(
+        name: &str,
+        header: &Header,
+        config: &NetworkConfig,
+        options: SegmentOptions,
+    ) -> FrameLearner {
+        FrameLearner {
+            name: name.to_string(),
+            network: SemanticNetwork::new(header, config),
+            segmenter: Segmenter::with_options(name, options),
+            demonstrations: Vec::new(),
+            frames: 0,
         }
     }
-    let mut warnings = Vec::new();
-    if let Some(unfinished) = segmenter.finish() {
-        warnings.push(format!(
-            "{}:{}: event: the recording ends inside the skill started here; it is dropped, the {} complete skill(s) before it are kept",
-            name,
-            unfinished.start_line,
-            demonstrations.len()
-        ));
+
+    /// G ← h(G, y) for the frame at (1-based) `line`, cutting demonstrations as they end.
+    pub fn push(&mut self, line: usize, frame: &Frame) -> Result<(), Error> {
+        let network = &mut self.network;
+        self.segmenter
+            .before_update(line, frame, || network.snapshot())?;
+        network.update(frame);
+        if let Some(demo) = self
+            .segmenter
+            .after_update(line, frame, || network.snapshot())?
+        {
+            self.demonstrations.push(demo);
+        }
+        self.frames += 1;
+        Ok(())
     }
-    Ok(LearnedFrames {
-        demonstrations,
-        vocabulary: network.vocabulary(),
-        warnings,
-    })
+
+    /// Frames pushed so far.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// The demonstrations; a skill still open (the recording ended inside it) is dropped with
+    /// a warning, the complete ones before it are kept.
+    pub fn finish(self) -> LearnedFrames {
+        let mut warnings = Vec::new();
+        if let Some(unfinished) = self.segmenter.finish() {
+            warnings.push(format!(
+                "{}:{}: event: the recording ends inside the skill started here; it is dropped, the {} complete skill(s) before it are kept",
+                self.name,
+                unfinished.start_line,
+                self.demonstrations.len()
+            ));
+        }
+        LearnedFrames {
+            demonstrations: self.demonstrations,
+            vocabulary: self.network.vocabulary(),
+            warnings,
+        }
+    }
 }
 
 /// What happened to one demonstration when it was added to the library.

@@ -35,6 +35,10 @@ enum Command {
         /// Name of the PDDL domain.
         #[arg(long, default_value = "semskill")]
         domain_name: String,
+        /// Learn a demonstration that grasps and releases in one start/stop as one action, as
+        /// the paper did (by default it is split at the top of the carry into its atomic skills).
+        #[arg(long)]
+        keep_non_atomic: bool,
     },
     /// Print a snapshot of the semantic network as Graphviz DOT.
     Graph {
@@ -126,7 +130,14 @@ fn main() -> ExitCode {
             out,
             config,
             domain_name,
-        } => cmd::learn::run(&recordings, &out, config.as_deref(), &domain_name),
+            keep_non_atomic,
+        } => cmd::learn::run(
+            &recordings,
+            &out,
+            config.as_deref(),
+            &domain_name,
+            keep_non_atomic,
+        ),
         Command::Graph {
             recording,
             at,

@@ -12,6 +12,7 @@ pub fn run(
     out: &Path,
     config_path: Option<&Path>,
     domain_name: &str,
+    keep_non_atomic: bool,
 ) -> CmdResult {
     let config = config::load(config_path).or_bad_input()?;
     if !sensing::is_safe_identifier(domain_name) {
@@ -24,7 +25,7 @@ pub fn run(
     let mut report = Vec::new();
     let mut frames = 0;
     for path in recordings {
-        let read = super::read_recording(path, &config)?;
+        let read = super::read_recording(path, &config, keep_non_atomic)?;
         frames += read.frames;
         for warning in &read.warnings {
             eprintln!("semskill: warning: {warning}");

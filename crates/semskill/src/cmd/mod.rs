@@ -13,7 +13,7 @@ use crate::config::Config;
 use crate::exit::{CmdResult, OrBadInput};
 use anyhow::Context;
 use semnet::{SemanticNetwork, Snapshot, Vocabulary};
-use skill::{Demonstration, Segmenter};
+use skill::Demonstration;
 use std::path::Path;
 
 /// The demonstrations of one recording, and what the user should be warned about.
@@ -24,43 +24,34 @@ pub struct ReadRecording {
     pub frames: usize,
 }
 
-/// Streams a recording through a fresh semantic network and cuts it into demonstrations.
-/// A recording that ends inside a skill keeps the complete skills before it, with a warning.
-pub fn read_recording(path: &Path, config: &Config) -> CmdResult<ReadRecording> {
-    let reader = sensing::RecordingReader::open(path).or_bad_input()?;
-    let name = path.display().to_string();
-    let mut network = SemanticNetwork::new(reader.header(), &config.network);
-    let mut segmenter = Segmenter::new(&name);
-    let mut demonstrations = Vec::new();
-    let mut frames = 0;
-    let mut reader = reader;
+/// Streams a recording through a fresh semantic network and cuts it into demonstrations
+/// (non-atomic ones split at each carry unless `keep_non_atomic`). A recording that ends inside
+/// a skill keeps the complete skills before it, with a warning.
+pub fn read_recording(
+    path: &Path,
+    config: &Config,
+    keep_non_atomic: bool,
+) -> CmdResult<ReadRecording> {
+    let mut reader = sensing::RecordingReader::open(path).or_bad_input()?;
+    let options = skill::SegmentOptions {
+        split_non_atomic: !keep_non_atomic,
+    };
+    let mut learner = exec::learn::FrameLearner::new(
+        &path.display().to_string(),
+        reader.header(),
+        &config.network,
+        options,
+    );
     for item in reader.by_ref() {
         let sensing::FrameAt { line, frame } = item.or_bad_input()?;
-        segmenter
-            .before_update(line, &frame, || network.snapshot())
-            .or_bad_input()?;
-        network.update(&frame);
-        if let Some(demo) = segmenter
-            .after_update(line, &frame, || network.snapshot())
-            .or_bad_input()?
-        {
-            demonstrations.push(demo);
-        }
-        frames += 1;
+        learner.push(line, &frame).or_bad_input()?;
     }
-    let mut warnings = Vec::new();
-    if let Some(unfinished) = segmenter.finish() {
-        warnings.push(format!(
-            "{}:{}: event: the recording ends inside the skill started here; it is dropped, the {} complete skill(s) before it are kept",
-            name,
-            unfinished.start_line,
-            demonstrations.len()
-        ));
-    }
+    let frames = learner.frames();
+    let learned = learner.finish();
     Ok(ReadRecording {
-        demonstrations,
-        vocabulary: network.vocabulary(),
-        warnings,
+        demonstrations: learned.demonstrations,
+        vocabulary: learned.vocabulary,
+        warnings: learned.warnings,
         frames,
     })
 }
