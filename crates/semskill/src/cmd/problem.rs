@@ -21,43 +21,10 @@ pub fn run(
             let text = super::read_text(&path)?;
             pddl::parse_domain(&text, &path.display().to_string()).or_bad_input()?
         }
-        None => {
-            // No learned domain: the predicates of the vocabulary, and a type for every class
-            // seen, named as `learn` names them so the problem fits a domain learned later.
-            let mut domain =
-                skill::domain_from_library(&skill::Library::new(), &vocabulary, "semskill")
-                    .or_bad_input()?;
-            for node in init_snapshot
-                .nodes
-                .values()
-                .chain(goal_snapshot.nodes.values())
-            {
-                let name = skill::domain::class_type(node.kind, &node.class);
-                let parent = skill::domain::kind_type(node.kind);
-                if name != parent && !domain.types.iter().any(|t| t.name == name) {
-                    domain.types.push(pddl::Typed {
-                        name: name.clone(),
-                        ty: pddl::Type::Name(parent.to_string()),
-                    });
-                }
-                // The finest class predicate only, as learned preconditions use.
-                for predicate in skill::lift::class_predicates_of(node.kind, &node.class)
-                    .into_iter()
-                    .take(1)
-                {
-                    if !domain.predicates.iter().any(|p| p.name == predicate) {
-                        domain.predicates.push(pddl::PredicateDecl {
-                            name: predicate,
-                            params: vec![pddl::Typed {
-                                name: "a".to_string(),
-                                ty: pddl::Type::Name(name.clone()),
-                            }],
-                        });
-                    }
-                }
-            }
-            domain
-        }
+        // No learned domain: the vocabulary's predicates and a type and class predicate for
+        // every class seen, named as `learn` names them, so the problem fits a learned domain.
+        None => exec::study::reference_domain(&vocabulary, &[&init_snapshot, &goal_snapshot])
+            .or_bad_input()?,
     };
     let name = format!("{}_to_{}", stem_identifier(init), stem_identifier(goal));
     let problem = skill::problem_from_snapshots(
