@@ -178,6 +178,46 @@ pub(crate) fn validate_skills<T>(
     Ok(())
 }
 
+/// The skill a task call names and its arguments written as `literal`s, checking the skill
+/// exists, the argument count, and that every pose can be written.
+pub(crate) fn call_arguments<'a, T>(
+    skills: &'a [SkillProgram],
+    index: usize,
+    call: &TaskCall,
+    literal: impl Fn(&Pose) -> Option<T>,
+) -> Result<(&'a SkillProgram, Vec<T>), crate::Error> {
+    let call_error = |message: String| crate::Error::Call {
+        index,
+        skill: call.skill.clone(),
+        message,
+    };
+    let skill = skills
+        .iter()
+        .find(|s| s.name == call.skill)
+        .ok_or_else(|| call_error("no skill of that name in the program".to_string()))?;
+    if call.args.len() != skill.params.len() {
+        return Err(call_error(format!(
+            "{} argument(s) given, the skill takes {}",
+            call.args.len(),
+            skill.params.len()
+        )));
+    }
+    let args = call
+        .args
+        .iter()
+        .zip(&skill.params)
+        .enumerate()
+        .map(|(arg_index, (pose, param))| {
+            literal(pose).ok_or_else(|| {
+                call_error(format!(
+                    "argument {arg_index} (`{param}`) is not a finite pose"
+                ))
+            })
+        })
+        .collect::<Result<Vec<T>, _>>()?;
+    Ok((skill, args))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

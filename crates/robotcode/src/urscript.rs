@@ -295,30 +295,7 @@ pub fn emit_task_program(
     write_definitions(&mut out, skills, config, "  ")?;
     let _ = writeln!(out, "  # Task program: {} call(s).", calls.len());
     for (index, call) in calls.iter().enumerate() {
-        let call_error = |message: String| Error::Call {
-            index,
-            skill: call.skill.clone(),
-            message,
-        };
-        let skill = skills
-            .iter()
-            .find(|s| s.name == call.skill)
-            .ok_or_else(|| call_error("no skill of that name in the program".to_string()))?;
-        if call.args.len() != skill.params.len() {
-            return Err(call_error(format!(
-                "{} argument(s) given, the skill takes {}",
-                call.args.len(),
-                skill.params.len()
-            )));
-        }
-        let mut args = Vec::with_capacity(call.args.len());
-        for (arg_index, pose) in call.args.iter().enumerate() {
-            args.push(
-                pose_literal(pose).ok_or_else(|| {
-                    call_error(format!("argument {arg_index} is not a finite pose"))
-                })?,
-            );
-        }
+        let (skill, args) = crate::ir::call_arguments(skills, index, call, pose_literal)?;
         let _ = writeln!(out, "  {}({})", skill.name, args.join(", "));
     }
     out.push_str("end\n\nsemskill_task()\n");

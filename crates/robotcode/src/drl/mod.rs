@@ -289,31 +289,7 @@ pub fn emit_task_program(
     let mut out = emit_module(skills, config)?;
     let mut body = String::new();
     for (index, call) in calls.iter().enumerate() {
-        let call_error = |message: String| Error::Call {
-            index,
-            skill: call.skill.clone(),
-            message,
-        };
-        let skill = skills
-            .iter()
-            .find(|s| s.name == call.skill)
-            .ok_or_else(|| call_error("no skill of that name in the module".to_string()))?;
-        if call.args.len() != skill.params.len() {
-            return Err(call_error(format!(
-                "{} argument(s) given, the skill takes {}",
-                call.args.len(),
-                skill.params.len()
-            )));
-        }
-        let mut args = Vec::with_capacity(call.args.len());
-        for (arg_index, pose) in call.args.iter().enumerate() {
-            args.push(posx_literal(pose).ok_or_else(|| {
-                call_error(format!(
-                    "argument {arg_index} (`{}`) is not a finite pose",
-                    skill.params[arg_index]
-                ))
-            })?);
-        }
+        let (skill, args) = crate::ir::call_arguments(skills, index, call, posx_literal)?;
         let _ = writeln!(body, "{}({})", skill.name, args.join(", "));
     }
     out.push('\n');
