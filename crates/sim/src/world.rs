@@ -56,8 +56,12 @@ use rapier3d_f64::prelude::{
 const REST_TOLERANCE_M: f64 = 0.006;
 /// Clearance around the held object under which the physics must run.
 const NEAR_MARGIN_M: f64 = 0.01;
-/// Penetration of a held object that makes it slip in the fingers.
-const SLIP_PENETRATION_M: f64 = 0.0003;
+/// Gap beyond the physics' contact prediction distance that a held object keeps from what it is
+/// pressed onto: it slips back in the fingers instead. A kinematic body in (speculative) contact
+/// with a resting one squeezes it against its support with unbounded force, and the solver then
+/// ejects it sideways at metres per second; a real pneumatic grip slips long before that. At
+/// release the object drops by this gap plus the prediction distance (3 mm in the paper's cell).
+const SLIP_EXTRA_GAP_M: f64 = 0.001;
 /// Largest tilt of an object's nearest face axis from world z for it to count as resting flat.
 const FLAT_TILT_RAD: f64 = 0.17;
 
@@ -522,6 +526,7 @@ impl World {
     fn slip(&self, body: RigidBodyHandle, half: &[f64; 3], desired: &Pose) -> (Pose, f64) {
         let tool_z = self.world_from_tcp.rotation * Vector3::z();
         let shape = Cuboid::new(DVec3::new(half[0], half[1], half[2]));
+        let gap = self.physics.integration_parameters.prediction_distance() + SLIP_EXTRA_GAP_M;
         let mut pose = *desired;
         let mut total = 0.0;
         for _ in 0..4 {
@@ -537,18 +542,19 @@ impl World {
             for handle in others {
                 let co = &self.physics.colliders[handle];
                 if let Ok(Some(contact)) =
-                    query::contact(&here, &shape, co.position(), co.shape(), 0.0)
+                    query::contact(&here, &shape, co.position(), co.shape(), gap)
                 {
-                    if contact.dist < -SLIP_PENETRATION_M {
+                    if contact.dist < gap {
                         let n = contact.normal1;
                         let along = n.x * tool_z.x + n.y * tool_z.y + n.z * tool_z.z;
                         if along > 0.7 {
-                            needed = needed.max(-contact.dist / along);
+                            needed = needed.max((gap - contact.dist) / along);
                         }
                     }
                 }
             }
-            if needed <= 0.0 {
+            // Below a micrometre: numerically at the gap already.
+            if needed <= 1e-6 {
                 break;
             }
             total += needed;
@@ -917,6 +923,53 @@ mod tests {
             world.arrangement().expect("arr").support_of("cube_yellow"),
             Some("cube_red")
         );
+    }
+
+    #[test]
+    fn a_held_cube_pressed_onto_another_and_held_there_never_shoves_it() {
+        // The situation that ejected the lower cube in whole study runs (teacher #3's stacks):
+        // the gripper comes to rest too low over it, turned a little, and waits before opening.
+        // The solver's blow-up was chaotic and did not recur in isolation; this checks the
+        // invariant it broke (the lower cube stays put) over a sweep of such rests.
+        for (k, (yaw_deg, low_mm)) in [(-1.17, 8.0), (1.2, 6.0), (0.3, 12.0), (-2.5, 4.0)]
+            .into_iter()
+            .enumerate()
+        {
+            let mut world = paper_world();
+            pick(&mut world, "cube_yellow");
+            let red = world
+                .object_pose("cube_red")
+                .expect("red")
+                .translation
+                .vector;
+            let turned = |z: f64| {
+                Pose::from_parts(
+                    Translation3::new(red.x - 0.002, red.y + 0.002, z),
+                    UnitQuaternion::from_axis_angle(&Vector3::z_axis(), f64::to_radians(yaw_deg))
+                        * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
+                )
+            };
+            move_to(&mut world, &turned(red.z + 0.06), 120);
+            move_to(&mut world, &turned(red.z + 0.05 - low_mm / 1000.0), 240);
+            for _ in 0..480 {
+                world.step_fixed();
+                let now = world.object_pose("cube_red").expect("red").translation;
+                let moved = ((now.x - red.x).powi(2) + (now.y - red.y).powi(2)).sqrt();
+                assert!(
+                    moved < 0.001 && (now.z - red.z).abs() < 0.001,
+                    "case {k}: red shoved at t = {:.3} s: moved {moved} m, z {}",
+                    world.time_s(),
+                    now.z
+                );
+            }
+            world.open_gripper();
+            world.settle().expect("settles");
+            assert_eq!(
+                world.arrangement().expect("arr").support_of("cube_yellow"),
+                Some("cube_red"),
+                "case {k}"
+            );
+        }
     }
 
     #[test]
