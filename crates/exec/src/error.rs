@@ -17,21 +17,59 @@ pub enum Error {
     #[error(transparent)]
     Skill(#[from] skill::Error),
     /// The simulator refused something (cell, arrangement, teacher).
+    // The wrapped errors are shown in the message and deliberately not chained as `source`:
+    // `{:#}` would print them twice.
     #[error("simulator: {0}")]
-    Sim(#[from] sim::Error),
+    Sim(sim::Error),
     /// The planner refused a domain or problem (bad input to it, never "no plan").
     #[error("planner: {0}")]
-    Planner(#[from] planner::Error),
+    Planner(planner::Error),
     /// A generated PDDL text did not read back.
     #[error("PDDL: {0}")]
-    Pddl(#[from] pddl::Error),
+    Pddl(pddl::Error),
     /// The DRL interpreter refused a program semskill generated: always a bug of semskill.
-    #[error("internal: the DRL interpreter refused the program of {context}: {source}")]
+    #[error("internal: the DRL interpreter refused the program of {context}: {error}")]
     Interpreter {
         context: String,
-        source: robotcode::Error,
+        error: robotcode::Error,
     },
     /// Anything else, with its context.
     #[error("{0}")]
     Other(String),
+}
+
+impl From<sim::Error> for Error {
+    fn from(e: sim::Error) -> Error {
+        Error::Sim(e)
+    }
+}
+
+impl From<planner::Error> for Error {
+    fn from(e: planner::Error) -> Error {
+        Error::Planner(e)
+    }
+}
+
+impl From<pddl::Error> for Error {
+    fn from(e: pddl::Error) -> Error {
+        Error::Pddl(e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_wrapped_error_is_shown_once_in_the_full_chain() {
+        // The binary prints `{:#}`: the message and then every `source` in turn.
+        let e = Error::from(sim::Error::Physics("objects still moving".into()));
+        let mut chain = e.to_string();
+        let mut next = std::error::Error::source(&e);
+        while let Some(s) = next {
+            chain += &format!(": {s}");
+            next = s.source();
+        }
+        assert_eq!(chain, "simulator: physics: objects still moving");
+    }
 }

@@ -320,7 +320,7 @@ pub fn execute_plan(
             Err(source) => {
                 return Err(Error::Interpreter {
                     context: format!("step {number} {action}"),
-                    source,
+                    error: source,
                 })
             }
         }

@@ -36,6 +36,9 @@ pub const DOMAIN_NAME: &str = "semskill";
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyConfig {
+    /// The simulated cell (the paper's by default); the teachers are cast in it by
+    /// [`sim::study_teachers`].
+    pub cell: Cell,
     /// Seeds the teachers' hands and cameras and the execution cameras.
     pub seed: u64,
     /// The first N of the eight teachers (1..=8).
@@ -53,6 +56,7 @@ pub struct StudyConfig {
 impl Default for StudyConfig {
     fn default() -> StudyConfig {
         StudyConfig {
+            cell: Cell::paper().expect("the embedded paper cell is valid (a sim test checks it)"),
             seed: 1,
             teachers: 8,
             problems_limit: None,
@@ -485,7 +489,8 @@ pub fn run_study(
     config: &StudyConfig,
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<StudyOutput, Error> {
-    let all = sim::paper_teachers();
+    let cell = &config.cell;
+    let all = sim::study_teachers(cell)?;
     if config.teachers == 0 || config.teachers > all.len() {
         return Err(Error::Other(format!(
             "teachers: {} is not in 1..={}",
@@ -493,7 +498,6 @@ pub fn run_study(
             all.len()
         )));
     }
-    let cell = Cell::paper()?;
     let study_start = Instant::now();
     let mut timings = Timings::default();
 
@@ -511,7 +515,7 @@ pub fn run_study(
     let recordings: Vec<sim::Recording> = profiles
         .par_iter()
         .map(|p| {
-            let r = sim::record_teacher(&cell, p);
+            let r = sim::record_teacher(cell, p);
             c.tick();
             r
         })
@@ -539,7 +543,7 @@ pub fn run_study(
         .par_iter()
         .map(|t| {
             let s = perceive_arrangement(
-                &cell,
+                cell,
                 &t.profile.final_arrangement,
                 mix(&[config.seed, 2, u64::from(t.profile.number)]),
                 &config.run,
@@ -628,7 +632,7 @@ pub fn run_study(
                 u64::from(taught[sp.goal_teacher].profile.number),
             ]);
             let e = execute_plan(
-                &cell,
+                cell,
                 &init.final_arrangement,
                 seed,
                 &t.library,
@@ -659,7 +663,7 @@ fn assemble(
     timings: Timings,
 ) -> Result<StudyOutput, Error> {
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let spot_ids = Cell::paper()?.spot_ids();
+    let spot_ids = config.cell.spot_ids();
     for (t, (_, scene)) in taught.iter().zip(scenes) {
         let dir = PathBuf::from("teachers").join(t.profile.number.to_string());
         files.push((

@@ -111,6 +111,12 @@ enum Command {
         /// Only the first N teachers (1..=8).
         #[arg(long, default_value_t = 8)]
         teachers: usize,
+        /// Simulated cell (TOML, docs/study.md); the paper's cell by default.
+        #[arg(long)]
+        cell: Option<PathBuf>,
+        /// Configuration file (TOML): its [network], [drl] and [problem] sections apply.
+        #[arg(long)]
+        config: Option<PathBuf>,
     },
     /// Print the embedded default configuration (TOML).
     Config,
@@ -182,7 +188,9 @@ fn main() -> ExitCode {
             out,
             seed,
             teachers,
-        } => cmd::study::run(&out, seed, teachers),
+            cell,
+            config,
+        } => cmd::study::run(&out, seed, teachers, cell.as_deref(), config.as_deref()),
         Command::Config => {
             print!("{}", config::DEFAULT_TOML);
             Ok(Code::Success)

@@ -92,3 +92,84 @@ fn a_teacher_count_outside_the_study_is_bad_input_and_writes_nothing() {
     assert!(stderr(&out).contains("--teachers"), "{}", stderr(&out));
     assert!(!root.path().join("study").exists());
 }
+
+#[test]
+fn a_study_runs_in_another_cell_from_a_file() {
+    let root = tempfile::tempdir().expect("tempdir");
+    let cell = common::root().join("examples/cells/arc-cell.toml");
+    let cell = cell.to_str().expect("utf-8 path");
+    let out = semskill(
+        root.path(),
+        &["study", "--teachers", "2", "--cell", cell, "--out", "arc"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let dir = root.path().join("arc");
+    let problem = std::fs::read_to_string(dir.join("problems/2_1.pddl")).expect("problem");
+    // The cell's own names, and the object nobody moves is in every problem, unchanged.
+    assert!(
+        problem.contains("block_orange")
+            && problem.contains("(is_occupying_spot block_spare parking)"),
+        "{problem}"
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).expect("read"))
+            .expect("report.json parses");
+    // Teacher #2 demonstrated all four atomic skills: both its runs are planned and executed.
+    assert_eq!(report["teachers"][1]["planned"], 2, "{}", stdout(&out));
+    assert_eq!(report["teachers"][1]["executed"], 2, "{}", stdout(&out));
+}
+
+#[test]
+fn a_bad_cell_file_is_bad_input_named_by_file_and_field_and_writes_nothing() {
+    let root = tempfile::tempdir().expect("tempdir");
+    let arc = std::fs::read_to_string(common::root().join("examples/cells/arc-cell.toml"))
+        .expect("arc cell");
+    let cases = [
+        // A typo in a field: the TOML reader names the line.
+        (
+            "typo.toml",
+            arc.replace("reach_m = 0.9", "reach_mm = 900"),
+            "reach_mm",
+        ),
+        // Valid as a cell, but the study's teachers need three objects.
+        (
+            "two.toml",
+            {
+                let cut = arc.find("# Never moved").expect("marker");
+                let end = arc
+                    .find("# The arrangement the cell starts in")
+                    .expect("marker");
+                let mut t = format!("{}{}", &arc[..cut], &arc[end..]);
+                let white = t.find("[[objects]]\nid = \"block_white\"").expect("white");
+                let next = t[white..].find("\n\n").expect("end") + white;
+                t.replace_range(white..next, "");
+                t.replace(
+                    "[[initial]]\nobject = \"block_white\"\non = \"right\"\n",
+                    "",
+                )
+                .replace(
+                    "[[initial]]\nobject = \"block_spare\"\non = \"parking\"\n",
+                    "",
+                )
+            },
+            "field objects",
+        ),
+    ];
+    for (name, text, expected) in cases {
+        std::fs::write(root.path().join(name), text).expect("write");
+        let out = semskill(root.path(), &["study", "--cell", name, "--out", "s"]);
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", stderr(&out));
+        let err = stderr(&out);
+        assert!(
+            err.contains(name) && err.contains(expected),
+            "{name}: {err}"
+        );
+        assert!(!root.path().join("s").exists(), "{name}");
+    }
+    let out = semskill(
+        root.path(),
+        &["study", "--cell", "missing.toml", "--out", "s"],
+    );
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("missing.toml"), "{}", stderr(&out));
+}

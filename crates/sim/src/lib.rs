@@ -18,7 +18,7 @@ pub mod world;
 
 pub use cell::{Arrangement, Cell, Placement};
 pub use robot::SimRobot;
-pub use teacher::{paper_teachers, record_teacher, Recording, TeacherProfile};
+pub use teacher::{paper_teachers, record_teacher, study_teachers, Recording, TeacherProfile};
 pub use world::World;
 
 /// Everything that can go wrong in the simulator.

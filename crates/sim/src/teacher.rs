@@ -704,6 +704,113 @@ pub fn paper_teachers() -> Vec<TeacherProfile> {
     teachers
 }
 
+/// The eight teachers of [`paper_teachers`], cast in `cell`.
+///
+/// The paper's three cubes are the cell's first three objects (file order: yellow, red, green)
+/// and its three spots the cell's first three spots (a, b, c); the teachers' scripts are the
+/// same. Any further objects stay where the cell's `initial` puts them throughout the study, so
+/// they must rest on the fourth spot onwards (or on each other): the teachers never touch them,
+/// and every arrangement, hence every problem, includes them unchanged.
+pub fn study_teachers(cell: &Cell) -> Result<Vec<TeacherProfile>, Error> {
+    let invalid = |field: &str, message: String| Error::Invalid {
+        source_name: cell.config().name.clone(),
+        field: field.to_string(),
+        message,
+    };
+    let objects = cell.object_ids();
+    let spots = cell.spot_ids();
+    if objects.len() < 3 {
+        return Err(invalid(
+            "objects",
+            format!(
+                "the study's teachers move three objects; the cell has {}",
+                objects.len()
+            ),
+        ));
+    }
+    if spots.len() < 3 {
+        return Err(invalid(
+            "spots",
+            format!(
+                "the study's teachers use three spots; the cell has {}",
+                spots.len()
+            ),
+        ));
+    }
+    let roles: Vec<(&str, &str)> = [Y, R, G, A, B, C]
+        .into_iter()
+        .zip(
+            objects
+                .iter()
+                .take(3)
+                .chain(spots.iter().take(3))
+                .map(String::as_str),
+        )
+        .collect();
+    let cast = |id: &str| -> String {
+        roles
+            .iter()
+            .find(|(paper, _)| *paper == id)
+            .map(|(_, here)| (*here).to_string())
+            .unwrap_or_else(|| id.to_string())
+    };
+    let used: Vec<&str> = roles.iter().map(|(_, here)| *here).collect();
+    let extras: Vec<Placement> = cell
+        .initial_arrangement()
+        .placements
+        .into_iter()
+        .filter(|p| !used.contains(&p.object.as_str()))
+        .collect();
+    if let Some(p) = extras.iter().find(|p| used.contains(&p.on.as_str())) {
+        return Err(invalid(
+            "initial",
+            format!(
+                "{} rests on {}, which the teachers use: objects after the first three must \
+                 stand on the fourth spot onwards",
+                p.object, p.on
+            ),
+        ));
+    }
+    let arrangement = |a: &Arrangement| {
+        let mut placements: Vec<Placement> = a
+            .placements
+            .iter()
+            .map(|p| Placement {
+                object: cast(&p.object),
+                on: cast(&p.on),
+            })
+            .collect();
+        placements.extend(extras.iter().cloned());
+        Arrangement::new(placements)
+    };
+    let hands = |hands: &[Hand]| -> Vec<Hand> {
+        hands
+            .iter()
+            .map(|h| match h {
+                Hand::Grasp(x) => Hand::Grasp(cast(x)),
+                Hand::ReleaseOn(t) => Hand::ReleaseOn(cast(t)),
+            })
+            .collect()
+    };
+    let mut teachers = paper_teachers();
+    for t in &mut teachers {
+        t.initial = arrangement(&t.initial);
+        t.final_arrangement = arrangement(&t.final_arrangement);
+        t.steps = t
+            .steps
+            .iter()
+            .map(|step| match step {
+                Step::Demo(h) => Step::Demo(hands(h)),
+                Step::Free(h) => Step::Free(hands(h)),
+                Step::Rearrange(a) => Step::Rearrange(arrangement(a)),
+            })
+            .collect();
+        cell.check_arrangement(&t.initial)?;
+        cell.check_arrangement(&t.final_arrangement)?;
+    }
+    Ok(teachers)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -762,6 +869,77 @@ mod tests {
         assert_eq!(finals.len(), 8);
         let seeds: BTreeSet<_> = teachers.iter().map(|t| t.seed).collect();
         assert_eq!(seeds.len(), 8);
+    }
+
+    fn arc_cell() -> Cell {
+        let text = include_str!("../../../examples/cells/arc-cell.toml");
+        Cell::from_toml_str(text, "arc-cell.toml").expect("arc cell")
+    }
+
+    #[test]
+    fn the_study_teachers_of_the_paper_cell_are_the_paper_teachers() {
+        let cell = Cell::paper().expect("cell");
+        assert_eq!(study_teachers(&cell).expect("cast"), paper_teachers());
+    }
+
+    #[test]
+    fn study_teachers_are_cast_in_another_cell_and_leave_extra_objects_alone() {
+        let cell = arc_cell();
+        let teachers = study_teachers(&cell).expect("cast");
+        let paper = paper_teachers();
+        assert_eq!(teachers.len(), 8);
+        let first = &teachers[0];
+        // #1 picks the red cube first: the cell's second object.
+        assert_eq!(
+            first.steps[0],
+            Step::Demo(vec![Hand::Grasp("block_orange".into())])
+        );
+        for (t, p) in teachers.iter().zip(&paper) {
+            assert_eq!(t.steps.len(), p.steps.len());
+            assert_eq!(
+                t.final_arrangement.support_of("block_spare"),
+                Some("parking"),
+                "teacher #{}",
+                t.number
+            );
+            assert_eq!(
+                t.skill_kinds(&cell).ok(),
+                p.skill_kinds(&Cell::paper().expect("cell")).ok()
+            );
+        }
+        // A teacher really records in that cell, and leaves what it was meant to.
+        let recording = record_teacher(&cell, &teachers[7]).expect("records");
+        assert_eq!(recording.final_arrangement, teachers[7].final_arrangement);
+        assert!(recording
+            .frames
+            .iter()
+            .any(|f| f.objects.iter().any(|o| o.id == "block_spare")));
+    }
+
+    #[test]
+    fn cells_the_teachers_cannot_be_cast_in_are_refused_by_field() {
+        let mut config = arc_cell().config().clone();
+        config.initial.retain(|p| p.object != "block_spare");
+        config.initial.push(Placement {
+            object: "block_spare".into(),
+            on: "block_white".into(),
+        });
+        let cell = Cell::from_config(config, "x").expect("valid cell");
+        let err = study_teachers(&cell).unwrap_err().to_string();
+        assert!(
+            err.contains("field initial") && err.contains("block_spare rests on block_white"),
+            "{err}"
+        );
+
+        let mut config = arc_cell().config().clone();
+        config.objects.truncate(2);
+        config.initial.truncate(2);
+        let cell = Cell::from_config(config, "x").expect("valid cell");
+        let err = study_teachers(&cell).unwrap_err().to_string();
+        assert!(
+            err.contains("field objects") && err.contains("the cell has 2"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! `semskill study`: the paper's study, simulated end to end; the report on stdout, DIR written
 //! atomically (report.json, teachers/, scenes/, problems/, plans/, programs/).
 
-use crate::exit::{bad_input, CmdResult, Code};
+use crate::config;
+use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
 use crate::fsutil::replace_dir_atomically;
 use exec::study::{Phase, Progress};
 use std::io::{IsTerminal, Write};
@@ -66,16 +67,40 @@ impl Reporter {
     }
 }
 
-pub fn run(out: &Path, seed: u64, teachers: usize) -> CmdResult {
+pub fn run(
+    out: &Path,
+    seed: u64,
+    teachers: usize,
+    cell_path: Option<&Path>,
+    config_path: Option<&Path>,
+) -> CmdResult {
     if !(1..=8).contains(&teachers) {
         return Err(bad_input(format!(
             "--teachers: {teachers} is not in 1..=8 (the study has eight teachers)"
         )));
     }
+    let settings = config::load(config_path).or_bad_input()?;
+    let cell = match cell_path {
+        Some(path) => sim::Cell::from_path(path).or_bad_input()?,
+        None => sim::Cell::paper().map_err(anyhow::Error::from)?,
+    };
+    // The teachers must fit the cell: refuse a cell they cannot be cast in before any work.
+    if let Err(e) = sim::study_teachers(&cell) {
+        let name = cell_path.map_or_else(|| "the paper cell".into(), |p| p.display().to_string());
+        return Err(bad_input(format!("{name}: {e}")));
+    }
+    let defaults = exec::StudyConfig::default();
     let config = exec::StudyConfig {
+        cell,
         seed,
         teachers,
-        ..exec::StudyConfig::default()
+        run: exec::RunOptions {
+            network: settings.network,
+            drl: settings.drl,
+            ..defaults.run.clone()
+        },
+        goal_predicates: settings.problem.goal_predicates,
+        ..defaults
     };
     let reporter = Reporter::new();
     let progress = |p: Progress| reporter.report(p);
