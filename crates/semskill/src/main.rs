@@ -120,7 +120,7 @@ enum Command {
     },
     /// Print the embedded default configuration (TOML).
     Config,
-    /// Benchmarks: `core` (network update, learning) or `planner` (a PDDL suite).
+    /// Benchmarks: `core` (network update, learning), `planner` (a PDDL suite), `study` (the whole study).
     Bench {
         #[command(subcommand)]
         which: cmd::bench::BenchCommand,

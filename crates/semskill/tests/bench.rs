@@ -251,3 +251,41 @@ fn planner_refuses_a_folder_without_problems() {
         text(&run.stderr)
     );
 }
+
+#[test]
+fn bench_study_times_every_phase_against_a_one_thread_baseline_and_checks_determinism() {
+    let out = semskill(&["bench", "study", "--teachers", "2", "--threads", "2"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        stdout,
+        text(&out.stderr)
+    );
+    for phase in ["record", "learn", "problems", "plan", "execute", "total"] {
+        let row = stdout
+            .lines()
+            .find(|l| l.starts_with(phase))
+            .unwrap_or_else(|| panic!("no {phase} row: {stdout}"));
+        // Two timings and a ratio; their values are the machine's, never checked here.
+        assert!(
+            row.trim_end().ends_with('x') && row.split_whitespace().count() == 4,
+            "{row}"
+        );
+    }
+    assert!(
+        stdout.contains("1 thread s") && stdout.contains("2 threads s"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("outputs of the two runs: byte-identical"),
+        "{stdout}"
+    );
+    // Two teachers: four runs, teacher #2's two plans executed.
+    assert!(stdout.contains("result: planned 2, executed 2"), "{stdout}");
+    assert!(stdout.contains("target: learning + planning"), "{stdout}");
+
+    let bad = semskill(&["bench", "study", "--threads", "0"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
+}

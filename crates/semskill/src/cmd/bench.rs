@@ -63,6 +63,17 @@ pub enum BenchCommand {
         #[arg(long)]
         max_problems: Option<usize>,
     },
+    /// The whole study, phase by phase, on one thread and then on every core (speed-ups).
+    Study {
+        /// Only the first N teachers (1..=8).
+        #[arg(long, default_value_t = 8)]
+        teachers: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Threads of the parallel run (default: the cores available).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// One problem in this process, its figures as one JSON line (used by `bench planner`).
     #[command(hide = true)]
     PlannerOne {
@@ -95,6 +106,11 @@ pub fn run(which: BenchCommand) -> CmdResult {
             };
             planner_bench(&suites, &options)
         }
+        BenchCommand::Study {
+            teachers,
+            seed,
+            threads,
+        } => super::bench_study::run(teachers, seed, threads),
         BenchCommand::PlannerOne {
             domain,
             problem,
@@ -112,7 +128,7 @@ fn seconds(value: f64, flag: &str) -> CmdResult<Duration> {
 }
 
 /// The 1-minute load average (the machine is shared: the report says how busy it was).
-fn load_average() -> String {
+pub fn load_average() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .ok()
         .and_then(|s| s.split_whitespace().next().map(str::to_string))

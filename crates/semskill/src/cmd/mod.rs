@@ -1,6 +1,7 @@
 //! One module per subcommand, and the reading helpers they share.
 
 pub mod bench;
+pub mod bench_study;
 pub mod graph;
 pub mod learn;
 pub mod plan;
