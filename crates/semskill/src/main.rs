@@ -111,7 +111,7 @@ enum Command {
         /// Only the first N teachers (1..=8).
         #[arg(long, default_value_t = 8)]
         teachers: usize,
-        /// Simulated cell (TOML, docs/study.md); the paper's cell by default.
+        /// Simulated cell (TOML, docs/simulator.md); the paper's cell by default.
         #[arg(long)]
         cell: Option<PathBuf>,
         /// Configuration file (TOML): its [network], [drl] and [problem] sections apply.

@@ -131,6 +131,12 @@ fn a_bad_cell_file_is_bad_input_named_by_file_and_field_and_writes_nothing() {
             arc.replace("reach_m = 0.9", "reach_mm = 900"),
             "reach_mm",
         ),
+        // The valve on another output than the generated code drives.
+        (
+            "wired.toml",
+            arc.replace("output = 1\n", "output = 2\n"),
+            "field gripper.wiring",
+        ),
         // Valid as a cell, but the study's teachers need three objects.
         (
             "two.toml",
@@ -172,4 +178,131 @@ fn a_bad_cell_file_is_bad_input_named_by_file_and_field_and_writes_nothing() {
     );
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("missing.toml"), "{}", stderr(&out));
+}
+
+/// Stacks of an arrangement as the report writes it: `spot_a:[bottom,top] spot_b:[] …`.
+fn stacks(text: &str) -> Vec<Vec<String>> {
+    text.split_whitespace()
+        .map(|part| {
+            let (_, cubes) = part.split_once(':').expect("spot:[…]");
+            cubes
+                .trim_matches(|c| c == '[' || c == ']')
+                .split(',')
+                .filter(|c| !c.is_empty())
+                .map(str::to_string)
+                .collect()
+        })
+        .collect()
+}
+
+/// Brute force over the blocks world of the study (cubes on spots and on each other, one
+/// gripper): can `goal` be reached from `init` with pick (a clear cube off a spot), place (onto an
+/// empty spot), stack (onto a clear cube) and, if `unstack`, picking a clear cube off another?
+fn reachable(init: &[Vec<String>], goal: &[Vec<String>], unstack: bool) -> bool {
+    use std::collections::{BTreeSet, VecDeque};
+    type State = (Vec<Vec<String>>, Option<String>);
+    let start: State = (init.to_vec(), None);
+    let mut seen: BTreeSet<State> = BTreeSet::from([start.clone()]);
+    let mut queue = VecDeque::from([start]);
+    while let Some((spots, held)) = queue.pop_front() {
+        if held.is_none() && spots == goal {
+            return true;
+        }
+        let mut next: Vec<State> = Vec::new();
+        match &held {
+            None => {
+                for (i, stack) in spots.iter().enumerate() {
+                    if stack.len() == 1 || (unstack && stack.len() > 1) {
+                        let mut s = spots.clone();
+                        let top = s[i].pop();
+                        next.push((s, top));
+                    }
+                }
+            }
+            Some(cube) => {
+                for i in 0..spots.len() {
+                    // Onto an empty spot (place) or onto the clear top of a stack (stack).
+                    let mut s = spots.clone();
+                    s[i].push(cube.clone());
+                    next.push((s, None));
+                }
+            }
+        }
+        for state in next {
+            if seen.insert(state.clone()) {
+                queue.push_back(state);
+            }
+        }
+    }
+    false
+}
+
+#[test]
+fn the_full_study_meets_the_protocols_expectations() {
+    let root = tempfile::tempdir().expect("tempdir");
+    let out = semskill(root.path(), &["study", "--out", "study"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let text = stdout(&out);
+    let report: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root.path().join("study/report.json")).expect("read"),
+    )
+    .expect("report.json parses");
+    let totals = &report["totals"];
+    assert_eq!(totals["runs"], 448, "{text}");
+    // The perception-based verdict never contradicts the simulator's ground truth.
+    assert_eq!(totals["verdicts_contradicted_by_truth"], 0, "{text}");
+
+    let teachers = report["teachers"].as_array().expect("teachers");
+    assert_eq!(teachers.len(), 8);
+    for t in teachers {
+        let kinds: Vec<&str> = t["skills"]
+            .as_array()
+            .expect("skills")
+            .iter()
+            .filter_map(|s| s["kind"].as_str())
+            .collect();
+        let all_four = ["pick", "place", "stack", "unstack"]
+            .iter()
+            .all(|k| kinds.contains(k));
+        if all_four {
+            // Every teacher with the four atomic skills solves and executes every problem.
+            assert_eq!(t["planned"], 56, "teacher {}: {text}", t["teacher"]);
+            assert_eq!(t["executed"], 56, "teacher {}: {text}", t["teacher"]);
+        }
+    }
+
+    // Teacher #1 never demonstrated unstack: it fails exactly the problems that a brute-force
+    // search finds solvable with unstack and not without, and the report says so in its terms.
+    let first = &teachers[0];
+    assert_eq!(first["teacher"], 1);
+    assert_eq!(first["demonstrated"]["unstack"], 0);
+    let mut need_unstack = Vec::new();
+    for p in report["problems"].as_array().expect("problems") {
+        let init = stacks(p["init"].as_str().expect("init"));
+        let goal = stacks(p["goal"].as_str().expect("goal"));
+        assert!(reachable(&init, &goal, true), "{} is solvable", p["id"]);
+        if !reachable(&init, &goal, false) {
+            need_unstack.push(p["id"].as_str().expect("id").to_string());
+        }
+    }
+    let missing = first["missing_skills"].as_array().expect("missing skills");
+    assert_eq!(missing.len(), 1, "{missing:?}");
+    assert_eq!(missing[0]["kinds"], serde_json::json!(["unstack"]));
+    let failed: Vec<String> = missing[0]["problems"]
+        .as_array()
+        .expect("ids")
+        .iter()
+        .filter_map(|p| p.as_str().map(str::to_string))
+        .collect();
+    assert_eq!(failed, need_unstack);
+    assert_eq!(first["planned"], 56 - need_unstack.len());
+    assert_eq!(first["executed"], first["planned"]);
+    let message = format!(
+        "{} problems need a skill that unstacks a cube: demonstrate it",
+        need_unstack.len()
+    );
+    assert_eq!(missing[0]["message"], message.as_str());
+    assert!(text.contains(&message), "{text}");
+    // Beside the paper's figure.
+    assert!(text.contains("the paper: 419/448 (93.5 %)"), "{text}");
 }

@@ -456,6 +456,15 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
     check_pose("robot.base", &c.robot.base)?;
     check_pose("robot.home", &c.robot.home)?;
     positive("robot.reach_m", c.robot.reach_m)?;
+    let base = geom::nalgebra::Vector3::from(c.robot.base.p);
+    let out_of_reach =
+        |p: &[f64; 3]| (geom::nalgebra::Vector3::from(*p) - base).norm() > c.robot.reach_m;
+    if out_of_reach(&c.robot.home.p) || c.robot.home.p[2] <= c.table.surface_z_m {
+        return Err((
+            "robot.home".into(),
+            "must be within robot.reach_m of the base and above the table".into(),
+        ));
+    }
 
     let g = &c.gripper;
     if g.id.is_empty() {
@@ -495,6 +504,32 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
         check_pose(&format!("{field}.pose"), &s.pose)?;
         positive(&format!("{field}.size_m[0]"), s.size_m[0])?;
         positive(&format!("{field}.size_m[1]"), s.size_m[1])?;
+        // A spot off the table or out of reach would only fail later, in the physics or at the
+        // first move, without naming the field.
+        let [x, y, z] = s.pose.p;
+        if (z - c.table.surface_z_m).abs() > 1e-6 {
+            return Err((
+                format!("{field}.pose.p"),
+                format!(
+                    "z = {z} is not on the table surface (table.surface_z_m = {})",
+                    c.table.surface_z_m
+                ),
+            ));
+        }
+        let inside = (x - c.table.center_m[0]).abs() <= c.table.size_m[0] / 2.0
+            && (y - c.table.center_m[1]).abs() <= c.table.size_m[1] / 2.0;
+        if !inside {
+            return Err((format!("{field}.pose.p"), "outside the table".into()));
+        }
+        if out_of_reach(&s.pose.p) {
+            return Err((
+                format!("{field}.pose.p"),
+                format!(
+                    "farther than robot.reach_m = {} m from the robot base",
+                    c.robot.reach_m
+                ),
+            ));
+        }
     }
     for (name, class) in &c.classes {
         for (k, v) in class.size_m.iter().enumerate() {
@@ -653,6 +688,47 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("spots[1].pose.q"), "{err}");
+    }
+
+    #[test]
+    fn spots_off_the_table_or_out_of_reach_and_a_bad_home_are_refused_by_field() {
+        let cases = [
+            // spot_b lifted off the table surface
+            (
+                "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+                "p = [0.45, 0.0, 0.1], q = [0.0, 0.0, 0.0, 1.0]",
+                "spots[1].pose.p",
+                "table surface",
+            ),
+            // beyond the table's far edge (x = 0.95)
+            (
+                "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+                "p = [0.97, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+                "spots[1].pose.p",
+                "outside the table",
+            ),
+            // on the table, but 0.94 m from the base
+            (
+                "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+                "p = [0.9, 0.25, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+                "spots[1].pose.p",
+                "reach",
+            ),
+            (
+                "home = { p = [0.40, 0.0, 0.25]",
+                "home = { p = [0.40, 0.0, -0.05]",
+                "robot.home",
+                "above the table",
+            ),
+        ];
+        for (from, to, field, why) in cases {
+            assert!(PAPER_CELL_TOML.contains(from), "{from}");
+            let text = PAPER_CELL_TOML.replacen(from, to, 1);
+            let err = Cell::from_toml_str(&text, "x.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(field) && err.contains(why), "{to}: {err}");
+        }
     }
 
     #[test]

@@ -84,10 +84,27 @@ pub fn run(
         Some(path) => sim::Cell::from_path(path).or_bad_input()?,
         None => sim::Cell::paper().map_err(anyhow::Error::from)?,
     };
+    let cell_name = cell_path.map_or_else(
+        || "the embedded paper cell".to_string(),
+        |p| p.display().to_string(),
+    );
     // The teachers must fit the cell: refuse a cell they cannot be cast in before any work.
-    if let Err(e) = sim::study_teachers(&cell) {
-        let name = cell_path.map_or_else(|| "the paper cell".into(), |p| p.display().to_string());
-        return Err(bad_input(format!("{name}: {e}")));
+    match sim::study_teachers(&cell) {
+        Ok(_) => {}
+        Err(sim::Error::Invalid { field, message, .. }) => {
+            return Err(bad_input(format!("{cell_name}: field {field}: {message}")))
+        }
+        Err(e) => return Err(bad_input(format!("{cell_name}: {e}"))),
+    }
+    // The generated code drives the gripper as [drl.gripper] says; the cell's valve is wired as
+    // its [gripper.wiring] says. If they differ, no program could ever close the gripper.
+    if settings.drl.gripper != cell.config().gripper.wiring {
+        return Err(bad_input(format!(
+            "{cell_name}: field gripper.wiring: {:?} differs from the configuration's [drl.gripper] {:?}: \
+             the generated code would not operate this cell's gripper (make them equal)",
+            cell.config().gripper.wiring,
+            settings.drl.gripper
+        )));
     }
     let defaults = exec::StudyConfig::default();
     let config = exec::StudyConfig {
