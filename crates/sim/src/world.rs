@@ -309,17 +309,18 @@ impl World {
         } else {
             let (world_from_object, slip) = self.slip(body, &half, &desired);
             if slip > 0.0 {
-                let total_slip = held.slip_m + slip;
-                if total_slip > self.cell.config().gripper.finger_length_m {
-                    // Slipped out of the fingers: it is free again.
+                let tcp_from_object = self.world_from_tcp.inverse() * world_from_object;
+                let g = &self.cell.config().gripper;
+                if grip_depth(g, &tcp_from_object, &half) < g.min_grip_depth_m {
+                    // Slipped out of the fingers (less pad on it than a grasp needs): free again.
                     self.release_held();
                     self.run_physics();
                     return;
                 }
                 self.held = Some(Held {
                     index: held.index,
-                    tcp_from_object: self.world_from_tcp.inverse() * world_from_object,
-                    slip_m: total_slip,
+                    tcp_from_object,
+                    slip_m: held.slip_m + slip,
                 });
             }
             world_from_object
@@ -706,8 +707,17 @@ fn between_fingers(g: &GripperConfig, tcp_from_object: &Pose, half: &[f64; 3]) -
     let fits_opening = c.y.abs() + e.y <= g.opening_m / 2.0 + 0.001;
     let narrow_enough = 2.0 * e.y <= g.max_grasp_width_m;
     let pads_on_faces = c.x.abs() <= e.x;
-    let overlap = (c.z + e.z).min(0.0) - (c.z - e.z).max(-g.finger_length_m);
-    fits_opening && narrow_enough && pads_on_faces && overlap >= g.min_grip_depth_m
+    fits_opening
+        && narrow_enough
+        && pads_on_faces
+        && grip_depth(g, tcp_from_object, half) >= g.min_grip_depth_m
+}
+
+/// How far the pads (from the TCP back along −tool z) overlap the object's box along tool z.
+fn grip_depth(g: &GripperConfig, tcp_from_object: &Pose, half: &[f64; 3]) -> f64 {
+    let c = tcp_from_object.translation.vector;
+    let e = extent_along(&tcp_from_object.rotation, half);
+    (c.z + e.z).min(0.0) - (c.z - e.z).max(-g.finger_length_m)
 }
 
 #[cfg(test)]
@@ -970,6 +980,44 @@ mod tests {
                 "case {k}"
             );
         }
+    }
+
+    #[test]
+    fn a_cube_pushed_back_past_the_grip_depth_falls_out_of_the_fingers() {
+        let mut world = paper_world();
+        pick(&mut world, "cube_yellow");
+        let red = world
+            .object_pose("cube_red")
+            .expect("red")
+            .translation
+            .vector;
+        let held = world
+            .object_pose("cube_yellow")
+            .expect("y")
+            .translation
+            .vector;
+        let tcp_below_centre = held.z - world.world_from_tcp().translation.z;
+        move_to(&mut world, &tool_down_at(red.x, red.y, red.z + 0.08), 120);
+        // Down to where the yellow cube would sit 20 mm deep in the red one: slipping 20 mm
+        // still leaves pad on it.
+        let contact = red.z + 0.05 - tcp_below_centre;
+        move_to(&mut world, &tool_down_at(red.x, red.y, contact - 0.02), 240);
+        assert_eq!(world.held_object(), Some("cube_yellow"));
+        // 65 mm: it has slid along the pads past their ends (toward the flange) until less
+        // than min_grip_depth_m of pad remains on it, so it is free again.
+        move_to(
+            &mut world,
+            &tool_down_at(red.x, red.y, contact - 0.065),
+            240,
+        );
+        assert_eq!(world.held_object(), None);
+        world.settle().expect("settles");
+        let red_now = world
+            .object_pose("cube_red")
+            .expect("red")
+            .translation
+            .vector;
+        assert!((red_now - red).norm() < 0.002, "red stays put: {red_now:?}");
     }
 
     #[test]
