@@ -55,6 +55,13 @@ pub struct FilterConfig {
     /// the worst-measured part of a marker pose (§8: "roll/pitch should come from the table
     /// prior").
     pub upright_prior: bool,
+    /// Report free objects that rest on a spot or on another object (as the network's own
+    /// `is_occupying_spot` / `is_stacked_on` say) at the height their support implies, from the
+    /// spot surface up: the static depth bias of a marker (up to ±10 mm per object, §8) is the
+    /// worst-measured part of its pose, and it would otherwise differ between the cube a skill
+    /// was taught with and the cube it is applied to. Only the poses in snapshots change; the
+    /// predicates are computed from the measurements.
+    pub support_prior: bool,
 }
 
 /// `is_occupying_spot(o, s)`: o rests directly on the table inside the footprint of spot s.
@@ -241,6 +248,7 @@ impl FilterConfig {
             window: 8,
             reset_jump_m: 0.03,
             upright_prior: true,
+            support_prior: true,
         }
     }
 }

@@ -668,13 +668,23 @@ impl SemanticNetwork {
             );
             triplets.insert(Triplet::unary(&class_predicate("spot"), &spot.id));
         }
-        for object in &self.objects {
+        let stacked = self.directly_stacked();
+        let resting_z = if self.config.filter.support_prior {
+            self.resting_heights(&stacked)
+        } else {
+            vec![None; self.objects.len()]
+        };
+        for (object, z) in self.objects.iter().zip(&resting_z) {
+            let mut world_from_node = object.shape.world_from_object;
+            if let Some(z) = z {
+                world_from_node.translation.z = *z;
+            }
             nodes.insert(
                 object.id.clone(),
                 NodeInfo {
                     kind: NodeKind::Object,
                     class: object.class.clone(),
-                    world_from_node: object.shape.world_from_object,
+                    world_from_node,
                 },
             );
             triplets.insert(Triplet::unary(&class_predicate("object"), &object.id));
@@ -710,17 +720,13 @@ impl SemanticNetwork {
         }
 
         let mut covered = vec![false; self.objects.len()];
-        for upper in &self.objects {
-            for (lower, automaton) in &upper.on_objects {
-                if automaton.value {
-                    covered[*lower] = true;
-                    triplets.insert(Triplet::binary(
-                        IS_STACKED_ON,
-                        &upper.id,
-                        &self.objects[*lower].id,
-                    ));
-                }
-            }
+        for &(upper, lower) in &stacked {
+            covered[lower] = true;
+            triplets.insert(Triplet::binary(
+                IS_STACKED_ON,
+                &self.objects[upper].id,
+                &self.objects[lower].id,
+            ));
         }
         for (object, covered) in self.objects.iter().zip(&covered) {
             if !covered {
@@ -728,6 +734,86 @@ impl SemanticNetwork {
             }
         }
         Snapshot { nodes, triplets }
+    }
+}
+
+impl SemanticNetwork {
+    /// The true `is_stacked_on(upper, lower)` pairs, by object index, without those that pass
+    /// through a third object: a on c on b means a is not directly on b, whatever the heights
+    /// say (up to ±10 mm of static bias per marker can bring a cube two levels up into the
+    /// hysteresis band of the one below its support, and keep it there).
+    fn directly_stacked(&self) -> BTreeSet<(usize, usize)> {
+        let all: BTreeSet<(usize, usize)> = self
+            .objects
+            .iter()
+            .enumerate()
+            .flat_map(|(upper, o)| {
+                o.on_objects
+                    .iter()
+                    .filter(|(_, automaton)| automaton.value)
+                    .map(move |(lower, _)| (upper, *lower))
+            })
+            .collect();
+        all.iter()
+            .copied()
+            .filter(|&(upper, lower)| {
+                !all.range((upper, 0)..(upper + 1, 0))
+                    .any(|&(_, middle)| middle != lower && all.contains(&(middle, lower)))
+            })
+            .collect()
+    }
+
+    /// The support prior: for each free object resting on a spot or on another object (by the
+    /// predicates' current values), the height of its centre that its support implies, built
+    /// from the spot surface up. `None` for held objects, objects resting on nothing the network
+    /// knows, and cycles (which the predicates never produce, but measurements could).
+    fn resting_heights(&self, stacked: &BTreeSet<(usize, usize)>) -> Vec<Option<f64>> {
+        #[derive(Clone, Copy, PartialEq)]
+        enum Mark {
+            Unvisited,
+            Visiting,
+            Done(Option<f64>),
+        }
+        fn visit(
+            net: &SemanticNetwork,
+            stacked: &BTreeSet<(usize, usize)>,
+            i: usize,
+            marks: &mut [Mark],
+        ) -> Option<f64> {
+            match marks[i] {
+                Mark::Done(z) => return z,
+                Mark::Visiting => return None,
+                Mark::Unvisited => {}
+            }
+            marks[i] = Mark::Visiting;
+            let object = &net.objects[i];
+            let measured = object.shape.world_from_object.translation.z;
+            let half = object.shape.half_height;
+            let mut candidates: Vec<f64> = Vec::new();
+            if net.grasp.held != Some(i) {
+                for (spot, automaton) in &object.on_spots {
+                    if automaton.value {
+                        candidates.push(net.spots[*spot].world_from_spot.translation.z + half);
+                    }
+                }
+                for &(_, lower) in stacked.range((i, 0)..(i + 1, 0)) {
+                    if let Some(z) = visit(net, stacked, lower, marks) {
+                        candidates.push(z + net.objects[lower].shape.half_height + half);
+                    }
+                }
+            }
+            // Both predicates may hold for a moment (hysteresis): the support nearest to what
+            // the camera measured wins.
+            let z = candidates
+                .into_iter()
+                .min_by(|a, b| (a - measured).abs().total_cmp(&(b - measured).abs()));
+            marks[i] = Mark::Done(z);
+            z
+        }
+        let mut marks = vec![Mark::Unvisited; self.objects.len()];
+        (0..self.objects.len())
+            .map(|i| visit(self, stacked, i, &mut marks))
+            .collect()
     }
 }
 
@@ -1130,6 +1216,88 @@ mod tests {
             .filter(|t| t.predicate == IS_HOLDING)
             .collect();
         assert_eq!(holding, vec![Triplet::binary(IS_HOLDING, "g", "b")]);
+    }
+
+    fn z_of(snapshot: &Snapshot, id: &str) -> f64 {
+        snapshot.nodes[id].world_from_node.translation.z
+    }
+
+    #[test]
+    fn the_support_prior_reports_resting_cubes_at_their_supports_height() {
+        // Static depth biases of +8 mm (bottom) and −7 mm (top) on a two-cube stack, one free
+        // cube on the table biased +9 mm: the snapshot reports 25 and 75 mm and 25 mm.
+        let objects = vec![
+            cube("bottom", 0.45, -0.15, 0.025 + 0.008),
+            cube("top", 0.45, -0.15, 0.075 - 0.007),
+            cube("free", 0.45, 0.15, 0.025 + 0.009),
+        ];
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        for k in 0..30 {
+            net.update(&frame(k, away(), false, objects.clone()));
+        }
+        let s = net.snapshot();
+        assert!(s
+            .triplets
+            .contains(&Triplet::binary(IS_STACKED_ON, "top", "bottom")));
+        assert!((z_of(&s, "bottom") - 0.025).abs() < 1e-12);
+        assert!((z_of(&s, "top") - 0.075).abs() < 1e-12);
+        assert!((z_of(&s, "free") - 0.025).abs() < 1e-12);
+        // x and y are the camera's.
+        assert_eq!(s.nodes["top"].world_from_node.translation.y, -0.15);
+
+        // Without the prior, the measured (biased) heights.
+        let mut config = NetworkConfig::builtin();
+        config.filter.support_prior = false;
+        let mut net = SemanticNetwork::new(&cell(), &config);
+        for k in 0..30 {
+            net.update(&frame(k, away(), false, objects.clone()));
+        }
+        let s = net.snapshot();
+        assert!((z_of(&s, "bottom") - 0.033).abs() < 1e-9);
+        assert!((z_of(&s, "top") - 0.068).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_held_or_unsupported_cube_keeps_its_measured_height() {
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        // Held: the cube rides in the gripper 30 cm up.
+        let at = tool_down(0.45, 0.0, 0.3);
+        for k in 0..30 {
+            net.update(&frame(k, at, true, vec![cube("c", 0.45, 0.0, 0.3)]));
+        }
+        let s = net.snapshot();
+        assert!(s.triplets.contains(&Triplet::binary(IS_HOLDING, "g", "c")));
+        assert!((z_of(&s, "c") - 0.3).abs() < 1e-9);
+        // On the table but outside every spot: no support the network knows.
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        for k in 0..30 {
+            net.update(&frame(k, away(), false, vec![cube("d", 0.70, 0.0, 0.031)]));
+        }
+        assert!((z_of(&net.snapshot(), "d") - 0.031).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_cube_two_levels_up_is_stacked_only_on_the_one_directly_below() {
+        // A tower whose top marker reads 10 mm low and bottom marker 10 mm high: the top's
+        // bottom face is 30 mm above the bottom cube's top, inside is_stacked_on's band, so the
+        // first frame grounds (top on bottom) too. "Directly on" removes it.
+        let objects = vec![
+            cube("bottom", 0.45, 0.0, 0.025 + 0.010),
+            cube("middle", 0.45, 0.0, 0.075),
+            cube("top", 0.45, 0.0, 0.125 - 0.0225),
+        ];
+        let mut net = SemanticNetwork::new(&cell(), &NetworkConfig::builtin());
+        for k in 0..30 {
+            net.update(&frame(k, away(), false, objects.clone()));
+        }
+        let s = net.snapshot();
+        let on = |a: &str, b: &str| s.triplets.contains(&Triplet::binary(IS_STACKED_ON, a, b));
+        assert!(on("top", "middle") && on("middle", "bottom"));
+        assert!(!on("top", "bottom"), "{:?}", s.triplets);
+        assert!(!s
+            .triplets
+            .contains(&Triplet::unary(IS_CLEAR_FROM_TOP, "bottom")));
+        assert!((z_of(&s, "top") - 0.125).abs() < 1e-12);
     }
 
     #[test]
