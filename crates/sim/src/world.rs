@@ -729,6 +729,11 @@ mod tests {
         World::new(&Cell::paper().expect("cell")).expect("world")
     }
 
+    /// Where an object's centre is now (ground truth).
+    fn centre(world: &World, id: &str) -> Vector3<f64> {
+        world.object_pose(id).expect(id).translation.vector
+    }
+
     fn tool_down_at(x: f64, y: f64, z: f64) -> Pose {
         Pose::from_parts(
             Translation3::new(x, y, z),
@@ -808,11 +813,7 @@ mod tests {
         let mut world = paper_world();
         pick(&mut world, "cube_yellow");
         // Over the red cube, shifted by 30 mm: the centre of mass overhangs the edge.
-        let red = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
+        let red = centre(&world, "cube_red");
         move_to(
             &mut world,
             &tool_down_at(red.x, red.y + 0.03, red.z + 0.06),
@@ -829,11 +830,7 @@ mod tests {
         // Placed 5 mm off-centre instead it stays on top.
         let mut world = paper_world();
         pick(&mut world, "cube_yellow");
-        let red = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
+        let red = centre(&world, "cube_red");
         move_to(
             &mut world,
             &tool_down_at(red.x, red.y + 0.005, red.z + 0.052),
@@ -848,11 +845,7 @@ mod tests {
     #[test]
     fn grasp_attaches_only_between_the_fingers() {
         let mut world = paper_world();
-        let p = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
+        let p = centre(&world, "cube_red");
         // Above the cube: the pads do not reach it.
         world.set_gripper_pose(&tool_down_at(p.x, p.y, p.z + 0.06));
         assert_eq!(world.close_gripper(), None);
@@ -894,11 +887,7 @@ mod tests {
         );
         let cell = Cell::from_toml_str(&text, "wide.toml").expect("cell");
         let mut world = World::new(&cell).expect("world");
-        let p = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
+        let p = centre(&world, "cube_red");
         world.set_gripper_pose(&tool_down_at(p.x, p.y, p.z));
         assert_eq!(world.close_gripper(), None);
     }
@@ -907,11 +896,7 @@ mod tests {
     fn pressing_a_held_cube_onto_another_slips_instead_of_crushing() {
         let mut world = paper_world();
         pick(&mut world, "cube_yellow");
-        let red = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
+        let red = centre(&world, "cube_red");
         // 8 mm too low: the cube would sink into the red one.
         move_to(&mut world, &tool_down_at(red.x, red.y, red.z + 0.05), 120);
         move_to(&mut world, &tool_down_at(red.x, red.y, red.z + 0.042), 60);
@@ -947,11 +932,7 @@ mod tests {
         {
             let mut world = paper_world();
             pick(&mut world, "cube_yellow");
-            let red = world
-                .object_pose("cube_red")
-                .expect("red")
-                .translation
-                .vector;
+            let red = centre(&world, "cube_red");
             let turned = |z: f64| {
                 Pose::from_parts(
                     Translation3::new(red.x - 0.002, red.y + 0.002, z),
@@ -986,16 +967,8 @@ mod tests {
     fn a_cube_pushed_back_past_the_grip_depth_falls_out_of_the_fingers() {
         let mut world = paper_world();
         pick(&mut world, "cube_yellow");
-        let red = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
-        let held = world
-            .object_pose("cube_yellow")
-            .expect("y")
-            .translation
-            .vector;
+        let red = centre(&world, "cube_red");
+        let held = centre(&world, "cube_yellow");
         let tcp_below_centre = held.z - world.world_from_tcp().translation.z;
         move_to(&mut world, &tool_down_at(red.x, red.y, red.z + 0.08), 120);
         // Down to where the yellow cube would sit 20 mm deep in the red one: slipping 20 mm
@@ -1012,22 +985,14 @@ mod tests {
         );
         assert_eq!(world.held_object(), None);
         world.settle().expect("settles");
-        let red_now = world
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
+        let red_now = centre(&world, "cube_red");
         assert!((red_now - red).norm() < 0.002, "red stays put: {red_now:?}");
     }
 
     #[test]
     fn finger_contacts_report_what_the_pads_touch() {
         let mut world = paper_world();
-        let p = world
-            .object_pose("cube_green")
-            .expect("g")
-            .translation
-            .vector;
+        let p = centre(&world, "cube_green");
         world.set_gripper_pose(&tool_down_at(p.x, p.y, p.z + 0.1));
         assert!(world.finger_contacts().is_empty());
         // Coming down on the cube's top with the pads over its faces' planes, off-centre.
@@ -1042,11 +1007,7 @@ mod tests {
         let run = || {
             let mut world = paper_world();
             pick(&mut world, "cube_green");
-            let red = world
-                .object_pose("cube_red")
-                .expect("red")
-                .translation
-                .vector;
+            let red = centre(&world, "cube_red");
             move_to(
                 &mut world,
                 &tool_down_at(red.x, red.y + 0.012, red.z + 0.055),
