@@ -490,6 +490,13 @@ pub fn run_study(
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<StudyOutput, Error> {
     let cell = &config.cell;
+    // Task programs park the arm out of the camera's view between skills: the cell's park
+    // pose, unless the configuration chose one.
+    let mut run = config.run.clone();
+    if run.drl.park.is_none() {
+        run.drl.park = Some(geom::posx_from_pose(&cell.config().robot.park.pose()));
+    }
+    let run = &run;
     let all = sim::study_teachers(cell)?;
     if config.teachers == 0 || config.teachers > all.len() {
         return Err(Error::Other(format!(
@@ -638,7 +645,7 @@ pub fn run_study(
                 &t.library,
                 plan,
                 &sp.goal_atoms,
-                &config.run,
+                run,
             );
             c.tick();
             e

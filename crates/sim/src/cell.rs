@@ -77,6 +77,10 @@ pub struct RobotConfig {
     pub reach_m: f64,
     /// `world_from_tcp` at rest (start of every program and recording).
     pub home: PoseConfig,
+    /// `world_from_tcp` out of the camera's view of the spots: where teachers take the arm
+    /// before pressing start and stop, and where the study's task programs park it between
+    /// skills (`[drl] park`), so that the gripper hides no marker when the scene is read.
+    pub park: PoseConfig,
 }
 
 /// A parallel-finger gripper. Tool frame: origin at the TCP between the fingertips, z along the
@@ -97,6 +101,11 @@ pub struct GripperConfig {
     pub finger_thickness_m: f64,
     /// Minimum overlap of pads and object along tool z for a grasp to hold.
     pub min_grip_depth_m: f64,
+    /// The gripper's housing above the fingers as a box in the tool frame: extent along tool
+    /// x, y and back along −tool z from the pads' end. With the fingers it hides from the
+    /// camera the markers it hovers over (ROBOT-LANGUAGES.md §8: "systematic occlusion while
+    /// the gripper holds the object or the arm passes in front").
+    pub housing_m: [f64; 3],
     /// Which digital output(s) drive the valve: robotcode's DRL wiring, so that the simulator
     /// and the code generator read the same section (default: flange output 1, ON = close,
     /// monostable).
@@ -459,11 +468,14 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
     let base = geom::nalgebra::Vector3::from(c.robot.base.p);
     let out_of_reach =
         |p: &[f64; 3]| (geom::nalgebra::Vector3::from(*p) - base).norm() > c.robot.reach_m;
-    if out_of_reach(&c.robot.home.p) || c.robot.home.p[2] <= c.table.surface_z_m {
-        return Err((
-            "robot.home".into(),
-            "must be within robot.reach_m of the base and above the table".into(),
-        ));
+    check_pose("robot.park", &c.robot.park)?;
+    for (field, pose) in [("robot.home", &c.robot.home), ("robot.park", &c.robot.park)] {
+        if out_of_reach(&pose.p) || pose.p[2] <= c.table.surface_z_m {
+            return Err((
+                field.into(),
+                "must be within robot.reach_m of the base and above the table".into(),
+            ));
+        }
     }
 
     let g = &c.gripper;
@@ -482,6 +494,9 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
     positive("gripper.finger_depth_m", g.finger_depth_m)?;
     positive("gripper.finger_thickness_m", g.finger_thickness_m)?;
     non_negative("gripper.min_grip_depth_m", g.min_grip_depth_m)?;
+    for (k, v) in g.housing_m.iter().enumerate() {
+        non_negative(&format!("gripper.housing_m[{k}]"), *v)?;
+    }
     if g.min_grip_depth_m > g.finger_length_m {
         return Err((
             "gripper.min_grip_depth_m".into(),

@@ -11,7 +11,7 @@
 
 use crate::cell::Cell;
 use crate::world::World;
-use geom::nalgebra::{Translation3, Vector3};
+use geom::nalgebra::{Point3, Translation3, Vector3};
 use geom::Pose;
 use sensing::noise::Camera;
 use sensing::{Event, Frame};
@@ -99,11 +99,14 @@ impl Perception {
     /// One frame of the current instant through the camera.
     pub(crate) fn snapshot(&mut self, world: &World, event: Option<Event>) -> Frame {
         let held = world.held_object().map(str::to_string);
+        let cell = world.cell();
         let objects = world
             .object_poses()
             .into_iter()
             .filter_map(|(id, class, pose)| {
-                let occluded = held.as_deref() == Some(id.as_str());
+                let height = cell.object_size(&id).map_or(0.0, |s| s[2]);
+                let occluded = held.as_deref() == Some(id.as_str())
+                    || self.gripper_hides(world, &pose, height);
                 let biased = self.biased(&id, &pose);
                 self.camera.observe(&id, &class, &biased, occluded)
             })
@@ -115,6 +118,22 @@ impl Perception {
             objects,
             event,
         }
+    }
+
+    /// Whether the gripper (pads and housing as one box in the tool frame) lies on the camera's
+    /// line of sight to the marker on top of an object.
+    fn gripper_hides(&self, world: &World, world_from_object: &Pose, height: f64) -> bool {
+        let g = &world.cell().config().gripper;
+        let tcp_from_world = world.world_from_tcp().inverse();
+        let marker = world_from_object.translation.vector + Vector3::new(0.0, 0.0, height / 2.0);
+        let eye = self.camera.world_from_camera().translation.vector;
+        let a = tcp_from_world * Point3::from(eye);
+        let b = tcp_from_world * Point3::from(marker);
+        let half_x = g.housing_m[0].max(g.finger_depth_m) / 2.0;
+        let half_y = g.housing_m[1].max(g.opening_m + 2.0 * g.finger_thickness_m) / 2.0;
+        let lo = Vector3::new(-half_x, -half_y, -(g.finger_length_m + g.housing_m[2]));
+        let hi = Vector3::new(half_x, half_y, 0.0);
+        segment_hits_box(&a.coords, &b.coords, &lo, &hi)
     }
 
     /// `world_from_object` shifted by the camera's static bias for that object.
@@ -143,5 +162,117 @@ impl Perception {
 
     pub(crate) fn take_frames(&mut self) -> Vec<Frame> {
         std::mem::take(&mut self.frames)
+    }
+}
+
+/// Whether the segment a→b meets the axis-aligned box [lo, hi] (slab test).
+fn segment_hits_box(
+    a: &Vector3<f64>,
+    b: &Vector3<f64>,
+    lo: &Vector3<f64>,
+    hi: &Vector3<f64>,
+) -> bool {
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for k in 0..3 {
+        if d[k].abs() < 1e-12 {
+            if a[k] < lo[k] || a[k] > hi[k] {
+                return false;
+            }
+            continue;
+        }
+        let (mut near, mut far) = ((lo[k] - a[k]) / d[k], (hi[k] - a[k]) / d[k]);
+        if near > far {
+            std::mem::swap(&mut near, &mut far);
+        }
+        t0 = t0.max(near);
+        t1 = t1.min(far);
+        if t0 > t1 {
+            return false;
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Cell;
+
+    #[test]
+    fn the_gripper_hides_the_markers_below_it_and_hides_none_when_parked() {
+        let mut config = Cell::paper().expect("cell").config().clone();
+        config.camera.dropout_probability = 0.0;
+        let cell = Cell::from_config(config, "test").expect("cell");
+        let mut world = World::new(&cell).expect("world");
+        let mut perception = Perception::new(&cell, 3, &world);
+        let seen = |p: &mut Perception, w: &World| -> Vec<String> {
+            let mut ids: Vec<String> = p
+                .snapshot(w, None)
+                .objects
+                .into_iter()
+                .map(|o| o.id)
+                .collect();
+            ids.sort();
+            ids
+        };
+        // Hovering 10 cm above the yellow cube (spot a), open: its marker is hidden.
+        let yellow = world
+            .object_pose("cube_yellow")
+            .expect("yellow")
+            .translation
+            .vector;
+        let down = cell.config().robot.home.pose().rotation;
+        world.set_gripper_pose(&Pose::from_parts(
+            Translation3::new(yellow.x, yellow.y, yellow.z + 0.125),
+            down,
+        ));
+        assert_eq!(seen(&mut perception, &world), ["cube_green", "cube_red"]);
+        // Parked, every marker is in view.
+        world.set_gripper_pose(&cell.config().robot.park.pose());
+        assert_eq!(
+            seen(&mut perception, &world),
+            ["cube_green", "cube_red", "cube_yellow"]
+        );
+    }
+
+    #[test]
+    fn a_segment_meets_a_box_only_where_it_passes_through() {
+        let lo = Vector3::new(-1.0, -1.0, -1.0);
+        let hi = Vector3::new(1.0, 1.0, 1.0);
+        let v = Vector3::new;
+        assert!(segment_hits_box(
+            &v(0.0, 0.0, 5.0),
+            &v(0.0, 0.0, -5.0),
+            &lo,
+            &hi
+        ));
+        // Ends inside the box.
+        assert!(segment_hits_box(
+            &v(0.0, 0.0, 5.0),
+            &v(0.5, 0.0, 0.0),
+            &lo,
+            &hi
+        ));
+        // Passes beside it, or stops short of it.
+        assert!(!segment_hits_box(
+            &v(2.0, 0.0, 5.0),
+            &v(2.0, 0.0, -5.0),
+            &lo,
+            &hi
+        ));
+        assert!(!segment_hits_box(
+            &v(0.0, 0.0, 5.0),
+            &v(0.0, 0.0, 1.5),
+            &lo,
+            &hi
+        ));
+        // Parallel to a face, outside it.
+        assert!(!segment_hits_box(
+            &v(-5.0, 1.5, 0.0),
+            &v(5.0, 1.5, 0.0),
+            &lo,
+            &hi
+        ));
     }
 }

@@ -419,16 +419,20 @@ impl Session<'_> {
 
     fn go_home(&mut self) -> Result<(), Error> {
         let home = self.world.cell().config().robot.home.pose();
+        self.go_to(&home, "go home")
+    }
+
+    /// Straight up (or down) to `to`'s height first, clear of the stacks, then across.
+    fn go_to(&mut self, to: &Pose, action: &str) -> Result<(), Error> {
         let here = self.nominal;
-        // Straight up first, clear of the stacks, then across.
         let up = Pose::from_parts(
-            Translation3::new(here.translation.x, here.translation.y, home.translation.z),
+            Translation3::new(here.translation.x, here.translation.y, to.translation.z),
             here.rotation,
         );
-        if (here.translation.z - home.translation.z).abs() > 0.01 {
-            self.reach(&up, "go home")?;
+        if (here.translation.z - to.translation.z).abs() > 0.01 {
+            self.reach(&up, action)?;
         }
-        self.reach(&home, "go home")
+        self.reach(to, action)
     }
 
     fn rearrange(&mut self, arrangement: &Arrangement) -> Result<(), Error> {
@@ -467,17 +471,22 @@ pub fn record_teacher(cell: &Cell, profile: &TeacherProfile) -> Result<Recording
         nominal: cell.config().robot.home.pose(),
     };
     session.hold(1.0, "begin")?;
+    let park = cell.config().robot.park.pose();
     for (i, step) in profile.steps.iter().enumerate() {
         session.step_index = i + 1;
         match step {
             Step::Rearrange(a) => session.rearrange(a)?,
             Step::Free(hands) => session.hands(hands)?,
             Step::Demo(hands) => {
+                // Start and stop with the arm out of the camera's view of the spots: the
+                // scene before and after the skill must be seen, not remembered.
+                session.go_to(&park, "park")?;
                 session.hold(profile.idle_between_s, "get ready")?;
                 session.press(Event::Start, "start")?;
                 session.in_skill = true;
                 session.hold(profile.pause_s, "start")?;
                 session.hands(hands)?;
+                session.go_to(&park, "park")?;
                 // Let the scene settle in view before stopping.
                 session.hold(profile.pause_s.max(1.0), "stop")?;
                 session.press(Event::Stop, "stop")?;

@@ -34,6 +34,12 @@ pub struct DrlConfig {
     pub transit_height_mm: f64,
     /// How the gripper's valve is wired.
     pub gripper: GripperWiring,
+    /// A camera-clear pose, posx in the world (base) frame, mm and degrees (Doosan ZYZ). When
+    /// set, a task program moves the arm there after every call, so that re-perception
+    /// between skills sees the cell rather than the gripper hovering over the cube it just
+    /// placed. Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub park: Option<[f64; 6]>,
 }
 
 /// The solenoid valve in front of a pneumatic gripper.
@@ -78,6 +84,7 @@ impl Default for DrlConfig {
             angular_accel_deg_s2: 60.0,
             transit_height_mm: 250.0,
             gripper: GripperWiring::default(),
+            park: None,
         }
     }
 }
@@ -129,6 +136,14 @@ impl DrlConfig {
                     self.transit_height_mm
                 ),
             ));
+        }
+        if let Some(park) = &self.park {
+            if park.iter().any(|v| !v.is_finite()) {
+                return Err(config_error(
+                    "park",
+                    format!("must be six finite numbers (x, y, z mm; a, b, c deg), got {park:?}"),
+                ));
+            }
         }
         self.gripper.validate()
     }

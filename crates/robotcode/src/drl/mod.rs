@@ -287,10 +287,23 @@ pub fn emit_task_program(
     config: &DrlConfig,
 ) -> Result<String, Error> {
     let mut out = emit_module(skills, config)?;
+    let park = match &config.park {
+        Some(p) => {
+            let parts = p
+                .iter()
+                .map(|v| number(*v, "park"))
+                .collect::<Result<Vec<_>, _>>()?;
+            Some(format!("movel(posx({}), ref=DR_WORLD)", parts.join(", ")))
+        }
+        None => None,
+    };
     let mut body = String::new();
     for (index, call) in calls.iter().enumerate() {
         let (skill, args) = crate::ir::call_arguments(skills, index, call, posx_literal)?;
         let _ = writeln!(body, "{}({})", skill.name, args.join(", "));
+        if let Some(park) = &park {
+            let _ = writeln!(body, "{park}");
+        }
     }
     out.push('\n');
     let _ = writeln!(
@@ -298,6 +311,9 @@ pub fn emit_task_program(
         "# Task program: {} call(s), each argument the world posx of the bound node.",
         calls.len()
     );
+    if park.is_some() {
+        out.push_str("# After each call the arm parks at a camera-clear pose ([drl] park).\n");
+    }
     out.push_str(&body);
     Ok(out)
 }
@@ -413,6 +429,49 @@ mod tests {
         let stats = interp::run(&program, &mut recorder).unwrap();
         assert_eq!(stats.moves, 0);
         assert_eq!(stats.function_calls, 2);
+    }
+
+    #[test]
+    fn a_park_pose_follows_every_call_and_runs_as_a_world_move() {
+        let mut world = skill("a", &["g"], ProgramFrame::World);
+        world.waypoints.clear();
+        let calls = vec![
+            TaskCall {
+                skill: "a".into(),
+                args: vec![Pose::identity()],
+            };
+            2
+        ];
+        let config = DrlConfig {
+            park: Some([300.0, -400.0, 300.0, 0.0, 180.0, 0.0]),
+            ..DrlConfig::default()
+        };
+        let program = emit_task_program(std::slice::from_ref(&world), &calls, &config).unwrap();
+        let park =
+            "movel(posx(300.0000, -400.0000, 300.0000, 0.0000, 180.0000, 0.0000), ref=DR_WORLD)";
+        let body = &program[program.find("# Task program").expect("task")..];
+        assert_eq!(body.matches(park).count(), 2, "{program}");
+        assert!(
+            body.ends_with(&format!(
+                "a(posx(0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000))\n{park}\n"
+            )),
+            "{body}"
+        );
+        let mut recorder = crate::RecordingController::default();
+        let stats = interp::run(&program, &mut recorder).unwrap();
+        assert_eq!(stats.moves, 2);
+        // Unset: no park move at all.
+        let plain = emit_task_program(&[world], &calls, &DrlConfig::default()).unwrap();
+        assert!(
+            !plain.contains("posx(300.0000") && !plain.contains("parks"),
+            "{plain}"
+        );
+        // A park pose must be finite.
+        let bad = DrlConfig {
+            park: Some([f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            ..DrlConfig::default()
+        };
+        assert!(bad.validate().unwrap_err().to_string().contains("park"));
     }
 
     #[test]
