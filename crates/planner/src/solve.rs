@@ -20,6 +20,12 @@ use crate::search::{
 const EHC_PHASE_STATES: usize = 50_000;
 use crate::task::{OpId, Task};
 
+/// Tasks up to this many grounded operators get the A* improvement of satisficing plans.
+const IMPROVE_MAX_OPERATORS: usize = 300;
+/// Heuristic evaluations the improvement may spend (a few milliseconds to a fraction of a
+/// second); a budget rather than a time so that plans do not depend on the machine.
+const IMPROVE_EVALUATIONS: u64 = 5_000;
+
 /// Satisficing (default) or cost-optimal search.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Engine {
@@ -193,9 +199,27 @@ impl Planner {
     pub fn search(&self, task: &Task, limits: SearchLimits) -> Outcome {
         match self.search_raw(task, limits) {
             Outcome::Plan(plan, stats) if self.postprocess => {
-                Outcome::Plan(postprocess::improve(task, &plan), stats)
+                Outcome::Plan(self.improve(task, &plan, limits), stats)
             }
             other => other,
+        }
+    }
+
+    /// The post-processing of satisficing plans: redundant actions removed, then, on small
+    /// tasks, an A* with LM-cut for a strictly shorter plan within a fixed evaluation budget
+    /// (greedy search finds long detours on tabletop tasks: 14 steps where 8 do).
+    fn improve(&self, task: &Task, plan: &[OpId], limits: SearchLimits) -> Vec<OpId> {
+        let plan = postprocess::improve(task, plan);
+        if plan.len() < 2 || task.num_operators() > IMPROVE_MAX_OPERATORS {
+            return plan;
+        }
+        let Some(mut h) = heuristic::by_name("lmcut", task) else {
+            return plan;
+        };
+        let bound = u32::try_from(plan.len()).unwrap_or(u32::MAX);
+        match search::astar_cheaper_than(task, h.as_mut(), limits, bound, IMPROVE_EVALUATIONS) {
+            Some(shorter) => shorter,
+            None => plan,
         }
     }
 
@@ -276,7 +300,7 @@ impl Planner {
             Outcome::Plan(ops, stats) => {
                 let t2 = Instant::now();
                 let ops = if self.postprocess {
-                    postprocess::improve(&task, &ops)
+                    self.improve(&task, &ops, limits)
                 } else {
                     ops
                 };

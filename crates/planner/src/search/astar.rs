@@ -20,6 +20,36 @@ const DEAD: u32 = u32::MAX - 1;
 type Entry = (u32, u32, u64, u32, u32);
 
 pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -> Outcome {
+    astar_core(task, heuristic, limits, None, None)
+}
+
+/// A plan strictly cheaper than `bound` by A*, or `None` if there is none or if finding one
+/// takes more than `max_evaluations` heuristic evaluations (or a limit is reached): the
+/// improvement step after a satisficing plan. The evaluation budget, not the clock, decides,
+/// so the result is the same on every machine.
+pub fn astar_cheaper_than(
+    task: &Task,
+    heuristic: &mut dyn Heuristic,
+    limits: SearchLimits,
+    bound: u32,
+    max_evaluations: u64,
+) -> Option<Vec<u32>> {
+    match astar_core(task, heuristic, limits, Some(bound), Some(max_evaluations)) {
+        Outcome::Plan(plan, _) => Some(plan),
+        _ => None,
+    }
+}
+
+/// A*; with `bound`, states whose f reaches it are not opened; past `max_evaluations` it
+/// gives up (reported as the time limit, which only `astar_cheaper_than` sees).
+fn astar_core(
+    task: &Task,
+    heuristic: &mut dyn Heuristic,
+    limits: SearchLimits,
+    bound: Option<u32>,
+    max_evaluations: Option<u64>,
+) -> Outcome {
+    let bound = bound.unwrap_or(u32::MAX);
     let succgen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(task.num_facts());
     let mut parent: Vec<u32> = Vec::new();
@@ -53,6 +83,9 @@ pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -
         registry.bytes() + n * 16 + open_len * 24
     };
     while let Some(Reverse((_, _, _, sid, g_at))) = open.pop() {
+        if max_evaluations.is_some_and(|max| stats.evaluated > max) {
+            return Outcome::LimitReached(super::Limit::Time, stats);
+        }
         if let Some(limit) = guard.check(|| bytes(&registry, open.len(), g.len())) {
             stats.peak_states = registry.len() as u64;
             stats.approx_bytes = bytes(&registry, open.len(), g.len()) as u64;
@@ -92,7 +125,7 @@ pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -
                 h[id as usize] = heuristic.evaluate(&succ, None).unwrap_or(DEAD);
             }
             let hs = h[id as usize];
-            if hs == DEAD {
+            if hs == DEAD || ng.saturating_add(hs) >= bound {
                 continue;
             }
             open.push(Reverse((ng.saturating_add(hs), hs, counter, id, ng)));

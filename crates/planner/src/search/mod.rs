@@ -13,7 +13,7 @@ mod greedy;
 mod lama;
 mod open;
 
-pub use astar::astar;
+pub use astar::{astar, astar_cheaper_than};
 pub use ehc::{ehc, EhcResult};
 pub use greedy::{greedy, GreedyConfig};
 pub use lama::{lama, LamaConfig};
