@@ -26,7 +26,10 @@ fn check(seed: u64) -> Result<(), TestCaseError> {
                 check_plan(&domain, &problem, plan).map_err(|e| {
                     TestCaseError::fail(format!("seed {seed} {config}: invalid plan: {e}"))
                 })?;
-                if planner.is_optimal() {
+                // lama-first improves plans of small tasks by A* within 5,000 evaluations,
+                // more than the oracle's 4,000 states: there it must be optimal too.
+                let improved = *config == "lama-first" && solution.num_operators <= 300;
+                if planner.is_optimal() || improved {
                     prop_assert_eq!(s.len(), n, "seed {} {}: not optimal", seed, config);
                 } else {
                     prop_assert!(s.len() >= n, "seed {} {}: shorter than optimal", seed, config);
