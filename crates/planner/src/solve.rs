@@ -20,11 +20,13 @@ use crate::search::{
 const EHC_PHASE_STATES: usize = 50_000;
 use crate::task::{OpId, Task};
 
-/// Tasks up to this many grounded operators get the A* improvement of satisficing plans.
-const IMPROVE_MAX_OPERATORS: usize = 300;
-/// Heuristic evaluations the improvement may spend (a few milliseconds to a fraction of a
-/// second); a budget rather than a time so that plans do not depend on the machine.
-const IMPROVE_EVALUATIONS: u64 = 5_000;
+/// Tasks up to this many grounded operators get the A* improvement of satisficing plans
+/// (tabletop tasks of a few objects have 30 to 100).
+const IMPROVE_MAX_OPERATORS: usize = 100;
+/// Heuristic evaluations the improvement may spend (milliseconds on such tasks); a budget
+/// rather than a time so that plans do not depend on the machine. Where at most this many
+/// states are reachable, the A* is complete and the plan optimal.
+const IMPROVE_EVALUATIONS: u64 = 1_000;
 
 /// Satisficing (default) or cost-optimal search.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]

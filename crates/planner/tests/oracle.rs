@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{check_plan, lifted_bfs, random_task, Oracle};
+use common::{check_plan, lifted_bfs, random_task, reachable_states, Oracle};
 use planner::{Planner, SearchLimits, Status};
 use proptest::prelude::*;
 
@@ -26,9 +26,12 @@ fn check(seed: u64) -> Result<(), TestCaseError> {
                 check_plan(&domain, &problem, plan).map_err(|e| {
                     TestCaseError::fail(format!("seed {seed} {config}: invalid plan: {e}"))
                 })?;
-                // lama-first improves plans of small tasks by A* within 5,000 evaluations,
-                // more than the oracle's 4,000 states: there it must be optimal too.
-                let improved = *config == "lama-first" && solution.num_operators <= 300;
+                // lama-first improves plans of tasks with at most 100 operators by A* within
+                // 1,000 evaluations: where no more states are reachable, that A* is complete,
+                // so the plan must be optimal too.
+                let improved = *config == "lama-first"
+                    && solution.num_operators <= 100
+                    && reachable_states(&domain, &problem, 1000).is_some();
                 if planner.is_optimal() || improved {
                     prop_assert_eq!(s.len(), n, "seed {} {}: not optimal", seed, config);
                 } else {

@@ -219,6 +219,26 @@ pub fn lifted_bfs(domain: &Domain, problem: &Problem, max_states: usize) -> Orac
     Oracle::Unsolvable
 }
 
+/// The number of states reachable from the initial state (goal or not), or `None` past
+/// `max_states`.
+pub fn reachable_states(domain: &Domain, problem: &Problem, max_states: usize) -> Option<usize> {
+    let objects = object_types(domain, problem);
+    let init = initial_state(problem);
+    let mut seen: BTreeSet<State> = BTreeSet::from([init.clone()]);
+    let mut queue = VecDeque::from([init]);
+    while let Some(s) = queue.pop_front() {
+        for (_, _, next) in successors(domain, &objects, &s) {
+            if seen.insert(next.clone()) {
+                if seen.len() > max_states {
+                    return None;
+                }
+                queue.push_back(next);
+            }
+        }
+    }
+    Some(seen.len())
+}
+
 /// Checks a planner plan with the crate's validator and with this file's own replay.
 pub fn check_plan(
     domain: &Domain,
