@@ -135,7 +135,7 @@ fn a_bad_cell_file_is_bad_input_named_by_file_and_field_and_writes_nothing() {
         (
             "wired.toml",
             arc.replace("output = 1\n", "output = 2\n"),
-            "field gripper.wiring",
+            "field gripper.wiring: the cell's valve is monostable on flange output 2",
         ),
         // Valid as a cell, but the study's teachers need three objects.
         (

@@ -100,10 +100,11 @@ pub fn run(
     // its [gripper.wiring] says. If they differ, no program could ever close the gripper.
     if settings.drl.gripper != cell.config().gripper.wiring {
         return Err(bad_input(format!(
-            "{cell_name}: field gripper.wiring: {:?} differs from the configuration's [drl.gripper] {:?}: \
-             the generated code would not operate this cell's gripper (make them equal)",
-            cell.config().gripper.wiring,
-            settings.drl.gripper
+            "{cell_name}: field gripper.wiring: the cell's valve is {}, the configuration's \
+             [drl.gripper] drives {}: the generated code would not operate this cell's \
+             gripper (make them equal)",
+            describe_wiring(&cell.config().gripper.wiring),
+            describe_wiring(&settings.drl.gripper)
         )));
     }
     let defaults = exec::StudyConfig::default();
@@ -131,4 +132,31 @@ pub fn run(
         output.files.len()
     );
     Ok(Code::Success)
+}
+
+/// `monostable on flange output 1 (ON closes), settle 0.5 s`, for messages.
+fn describe_wiring(w: &robotcode::drl::GripperWiring) -> String {
+    let bank = if w.tool_output {
+        "flange"
+    } else {
+        "control-box"
+    };
+    match w.valve {
+        robotcode::drl::Valve::Monostable => format!(
+            "monostable on {bank} output {} ({} closes), settle {} s",
+            w.output,
+            if w.close_when_on { "ON" } else { "OFF" },
+            w.settle_s
+        ),
+        robotcode::drl::Valve::Bistable => {
+            format!(
+            "bistable on {bank} outputs {} (close) and {} (open), {} pulses of {} s, settle {} s",
+            w.output,
+            w.open_output,
+            if w.close_when_on { "active-high" } else { "active-low" },
+            w.pulse_s,
+            w.settle_s
+        )
+        }
+    }
 }
