@@ -342,43 +342,28 @@ fn plan_run(
     let sp = &problems[index];
     let file = format!("problems/{}.pddl", sp.id);
     let started = Instant::now();
+    // The planner refused the task: an `error` row, no plan.
+    let refused = |explanation: String| Planned {
+        teacher,
+        problem: index,
+        row: PlanRow {
+            status: "error".into(),
+            steps: 0,
+            unreachable_goals: Vec::new(),
+            explanation,
+            needs: Vec::new(),
+            expanded: 0,
+            time_ms: started.elapsed().as_secs_f64() * 1e3,
+        },
+        plan: None,
+    };
     let problem = match pddl::parse_problem_for_domain(&sp.text, &file, &t.domain) {
         Ok(p) => p,
-        Err(e) => {
-            return Ok(Planned {
-                teacher,
-                problem: index,
-                row: PlanRow {
-                    status: "error".into(),
-                    steps: 0,
-                    unreachable_goals: Vec::new(),
-                    explanation: format!("the problem does not fit the domain: {e}"),
-                    needs: Vec::new(),
-                    expanded: 0,
-                    time_ms: started.elapsed().as_secs_f64() * 1e3,
-                },
-                plan: None,
-            })
-        }
+        Err(e) => return Ok(refused(format!("the problem does not fit the domain: {e}"))),
     };
     let solution = match solve(&t.domain, &problem, config.plan_time_limit) {
         Ok(s) => s,
-        Err(e) => {
-            return Ok(Planned {
-                teacher,
-                problem: index,
-                row: PlanRow {
-                    status: "error".into(),
-                    steps: 0,
-                    unreachable_goals: Vec::new(),
-                    explanation: e.to_string(),
-                    needs: Vec::new(),
-                    expanded: 0,
-                    time_ms: started.elapsed().as_secs_f64() * 1e3,
-                },
-                plan: None,
-            })
-        }
+        Err(e) => return Ok(refused(e.to_string())),
     };
     let mut row = PlanRow {
         status: String::new(),

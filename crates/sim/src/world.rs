@@ -103,8 +103,6 @@ struct SimObject {
 struct Held {
     index: usize,
     tcp_from_object: Pose,
-    /// How far the object has slipped back along the fingers since the grasp.
-    slip_m: f64,
 }
 
 /// The simulated rigid-body world.
@@ -320,7 +318,6 @@ impl World {
                 self.held = Some(Held {
                     index: held.index,
                     tcp_from_object,
-                    slip_m: held.slip_m + slip,
                 });
             }
             world_from_object
@@ -434,7 +431,6 @@ impl World {
         self.held = Some(Held {
             index,
             tcp_from_object,
-            slip_m: 0.0,
         });
         Some(object.id)
     }
