@@ -10,7 +10,7 @@ pub const FORMAT: &str = "semskill-study";
 /// `"version"` of report.json.
 pub const VERSION: u32 = 1;
 
-/// The paper's result (METHOD.md §10): 419 of 448 runs solved.
+/// The paper's result (docs/method.md §10): 419 of 448 runs solved.
 pub const PAPER_SOLVED: usize = 419;
 pub const PAPER_RUNS: usize = 448;
 

@@ -1,4 +1,4 @@
-//! The paper's study (METHOD.md §10), simulated end to end: virtual teachers demonstrate in the
+//! The paper's study (docs/method.md §10), simulated end to end: virtual teachers demonstrate in the
 //! simulated cell, one domain is learned per teacher, every ordered pair of the arrangements
 //! they leave is a problem, every problem is planned against every domain, and every plan is
 //! turned into a DRL program and executed in the simulator with its effects checked.

@@ -6,7 +6,7 @@
 //! Millimetres and degrees never appear here except in the explicit robot-convention
 //! conversions (`posx`, KUKA, ABB), which the robot-code backends call at their edge.
 //!
-//! Conventions (ROBOT-LANGUAGES.md §1–2):
+//! Conventions (docs/robot-conventions.md §1–2):
 //! - Doosan `posx(x, y, z, a, b, c)`: mm, degrees, intrinsic Z-Y'-Z'': R = Rz(a)·Ry(b)·Rz(c).
 //! - UR `p[x, y, z, rx, ry, rz]`: m, rotation vector (axis·angle) in radians.
 //! - KUKA `{X, Y, Z, A, B, C}`: mm, degrees, intrinsic Z-Y'-X'': R = Rz(A)·Ry(B)·Rx(C).
@@ -162,7 +162,7 @@ pub fn pose_from_ur(ur: [f64; 6]) -> Pose {
 /// KUKA frame `[X, Y, Z, A, B, C]` (mm, degrees; R = Rz(A)·Ry(B)·Rx(C)) of a pose.
 pub fn kuka_from_pose(pose: &Pose) -> [f64; 6] {
     let [x, y, z] = translation_mm(pose);
-    // nalgebra's (roll, pitch, yaw) are KUKA's (C, B, A) (ROBOT-LANGUAGES.md §2.4).
+    // nalgebra's (roll, pitch, yaw) are KUKA's (C, B, A) (docs/robot-conventions.md §2.4).
     let (c, b, a) = pose.rotation.euler_angles();
     [
         x,

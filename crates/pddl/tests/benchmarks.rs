@@ -1,17 +1,19 @@
-//! Parses every domain and problem of the shared IPC benchmarks, when that folder exists, and
-//! checks that printing then re-parsing gives the same syntax tree.
+//! Parses every domain and problem of the IPC benchmarks in `$SEMSKILL_BENCHMARKS` and checks
+//! that printing then re-parsing gives the same syntax tree.
 //!
-//! The folder is `$SEMSKILL_BENCHMARKS` or `../../../shared/benchmarks` from this crate; a
-//! clone without it skips the test (the crate's own tests carry their own fixtures).
+//! The suites are not redistributed with semskill, so the test is ignored (the crate's own
+//! tests carry their own fixtures): `SEMSKILL_BENCHMARKS=DIR cargo test -p pddl --test
+//! benchmarks -- --ignored`. Without the variable it fails, never passes silently.
 
 use std::path::{Path, PathBuf};
 
-fn benchmarks_dir() -> Option<PathBuf> {
-    let dir = match std::env::var_os("SEMSKILL_BENCHMARKS") {
-        Some(d) => PathBuf::from(d),
-        None => Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/benchmarks"),
-    };
-    dir.is_dir().then_some(dir)
+fn benchmarks_dir() -> PathBuf {
+    let dir = PathBuf::from(
+        std::env::var_os("SEMSKILL_BENCHMARKS")
+            .expect("SEMSKILL_BENCHMARKS must name a folder of IPC benchmark suites"),
+    );
+    assert!(dir.is_dir(), "SEMSKILL_BENCHMARKS={}: not a folder", dir.display());
+    dir
 }
 
 fn pddl_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -30,11 +32,9 @@ fn pddl_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 #[test]
+#[ignore = "needs SEMSKILL_BENCHMARKS (IPC suites are not redistributed)"]
 fn every_benchmark_parses_and_round_trips() {
-    let Some(root) = benchmarks_dir() else {
-        eprintln!("no benchmarks folder: skipped");
-        return;
-    };
+    let root = benchmarks_dir();
     let mut files = Vec::new();
     pddl_files(&root, &mut files);
     let mut domains = 0;

@@ -1,6 +1,8 @@
-//! Optional: solves the first problems of each shared IPC benchmark suite and validates the
-//! plans. Runs only when the folder exists (`SEMSKILL_BENCHMARKS`, or `../shared/benchmarks`
-//! beside the checkout); a user's clone passes without it.
+//! Solves the first problems of each IPC benchmark suite in `$SEMSKILL_BENCHMARKS` (a folder of
+//! suites, one folder each with `domain.pddl` and problems) and validates the plans. The suites
+//! are not redistributed with semskill, so these tests are ignored: run them with
+//! `SEMSKILL_BENCHMARKS=DIR cargo test -p planner --test benchmarks -- --ignored`; without the
+//! variable they fail, never pass silently.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -9,20 +11,17 @@ use planner::bench::suite_problems;
 use planner::validate::{validate, Validation};
 use planner::{Engine, Options, SearchLimits, Status};
 
-fn benchmarks_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("SEMSKILL_BENCHMARKS")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/benchmarks")
-        });
-    dir.is_dir().then_some(dir)
+fn benchmarks_dir() -> PathBuf {
+    let dir = PathBuf::from(
+        std::env::var_os("SEMSKILL_BENCHMARKS")
+            .expect("SEMSKILL_BENCHMARKS must name a folder of IPC benchmark suites"),
+    );
+    assert!(dir.is_dir(), "SEMSKILL_BENCHMARKS={}: not a folder", dir.display());
+    dir
 }
 
 fn run(engine: Engine, per_suite: usize) {
-    let Some(root) = benchmarks_dir() else {
-        eprintln!("shared benchmarks not found: skipping");
-        return;
-    };
+    let root = benchmarks_dir();
     let mut suites: Vec<PathBuf> = std::fs::read_dir(&root)
         .expect("readable benchmarks folder")
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -62,11 +61,13 @@ fn run(engine: Engine, per_suite: usize) {
 }
 
 #[test]
+#[ignore = "needs SEMSKILL_BENCHMARKS (IPC suites are not redistributed)"]
 fn first_problems_of_each_suite_are_solved_with_valid_plans() {
     run(Engine::Satisficing, 3);
 }
 
 #[test]
+#[ignore = "needs SEMSKILL_BENCHMARKS (IPC suites are not redistributed)"]
 fn first_problems_of_each_suite_are_solved_optimally() {
     run(Engine::Optimal, 1);
 }

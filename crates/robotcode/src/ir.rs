@@ -5,7 +5,7 @@
 
 use geom::Pose;
 
-/// The frame a skill's waypoints are expressed in (METHOD.md §8).
+/// The frame a skill's waypoints are expressed in (docs/method.md §8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProgramFrame {
     /// The waypoints are world poses; moves use the world reference.
@@ -79,7 +79,7 @@ pub fn raised_to_transit(frame_from_tcp: &Pose, transit_height_m: f64) -> Pose {
 }
 
 impl SkillProgram {
-    /// The steps of Algorithm 1 (METHOD.md §9) without transit moves: for each waypoint a
+    /// The steps of Algorithm 1 (docs/method.md §9) without transit moves: for each waypoint a
     /// move, followed by a gripper command when σ differs from the previous waypoint's (for
     /// the first waypoint, from [`SkillProgram::gripper_closed_at_start`]).
     pub fn steps(&self) -> Vec<Step> {

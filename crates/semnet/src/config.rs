@@ -1,12 +1,12 @@
 //! Thresholds, dwell times and filtering of the geometric predicates (TOML, with embedded defaults).
 //!
-//! Every geometric predicate is an automaton with hysteresis (METHOD.md §2, Fig. 3): it turns
+//! Every geometric predicate is an automaton with hysteresis (docs/method.md §2, Fig. 3): it turns
 //! true when its measures pass the *enter* thresholds continuously for `dwell_s` seconds and
 //! false when any measure passes its *leave* threshold for `dwell_s`. Enter thresholds are the
 //! strict ones, leave thresholds the loose ones, so that the band between them absorbs noise.
 //! The defaults (`config/default.toml`, documented value by value there and in
 //! `docs/configuration.md`) are sized for the paper's cell seen by an overhead ArUco camera at 1 m
-//! (ROBOT-LANGUAGES.md §8: σ ≈ 5 mm per frame along the ray ≈ world z, 0.3 mm across it, static
+//! (docs/robot-conventions.md §8: σ ≈ 5 mm per frame along the ray ≈ world z, 0.3 mm across it, static
 //! bias up to ±10 mm along the ray and ±1 mm across it per object).
 
 use crate::Error;

@@ -1,4 +1,4 @@
-//! The semantic network G_k and its update G_{k+1} = h(G_k, y_k) (METHOD.md §1–2).
+//! The semantic network G_k and its update G_{k+1} = h(G_k, y_k) (docs/method.md §1–2).
 //!
 //! Nodes: the gripper, the header's spots, every object ever seen. Geometric predicates
 //! (`is_occupying_spot`, `is_holding`, `is_stacked_on`) are hysteresis automata, one per grounded

@@ -25,7 +25,7 @@ pub struct NodeInfo {
 }
 
 /// `(from, to, predicate)`: an arc of the network. Unary predicates have `to == from`, so that
-/// set operations treat unary and binary triplets alike (METHOD.md §1).
+/// set operations treat unary and binary triplets alike (docs/method.md §1).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Triplet {
     pub predicate: String,

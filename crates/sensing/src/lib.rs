@@ -1,6 +1,6 @@
 //! The `semskill-demo` v1 recording format: the types perception writes and semskill reads.
 //!
-//! See `docs/formats.md` (and FORMATS.md of the spec). All poses are in the world frame,
+//! See `docs/recording-format.md`. All poses are in the world frame,
 //! metres and unit quaternions.
 
 pub mod error;

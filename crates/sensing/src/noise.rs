@@ -1,4 +1,4 @@
-//! A camera noise model after ROBOT-LANGUAGES.md §8 (ArUco at 1 m): noise, flips, dropouts.
+//! A camera noise model after docs/robot-conventions.md §8 (ArUco at 1 m): noise, flips, dropouts.
 //!
 //! A [`Camera`] turns true object poses into perceived ones. Per detection, in the camera frame:
 //! Gaussian noise across the viewing ray (`sigma_lateral_m`) and along it (`sigma_depth_m`),

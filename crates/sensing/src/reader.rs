@@ -1,9 +1,9 @@
 //! Streaming reader of semskill-demo v1 recordings and scenes.
 //!
 //! The reader holds one line at a time (memory does not grow with the length of the file) and
-//! checks every rule of FORMATS.md, "What is an error", naming the 1-based line and the field
+//! checks every rule of docs/recording-format.md, "Errors", naming the 1-based line and the field
 //! path of the first violation. Lines may end in `\n` or `\r\n`, unknown fields are ignored
-//! (extensions), and blank lines are allowed at the end only. Beyond FORMATS.md it also
+//! (extensions), and blank lines are allowed at the end only. Beyond docs/recording-format.md it also
 //! rejects what would make node ids ambiguous downstream: empty ids, duplicate spot ids, a
 //! spot or object with the gripper's id, an object with a spot's id, an object that changes
 //! class, and non-positive sizes.
@@ -362,7 +362,7 @@ impl<R: BufRead> Iterator for RecordingReader<R> {
     }
 }
 
-/// Reads a scene file (FORMATS.md, "A scene"): a header and exactly one frame, no events.
+/// Reads a scene file (docs/recording-format.md, "A scene"): a header and exactly one frame, no events.
 pub fn read_scene(path: &Path) -> Result<(Header, Frame), Error> {
     scene_from(RecordingReader::open(path)?)
 }

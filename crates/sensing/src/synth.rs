@@ -892,7 +892,7 @@ mod tests {
         (a.translation.vector.xy() - b.translation.vector.xy()).norm()
     }
 
-    /// Checks the FORMATS.md rules on a frame sequence and returns the events in order.
+    /// Checks the docs/recording-format.md rules on a frame sequence and returns the events in order.
     fn checked_events(frames: &[Frame]) -> Vec<Event> {
         let mut inside = false;
         let mut events = vec![];

@@ -1,6 +1,6 @@
 //! Writer of semskill-demo v1 recordings (deterministic formatting).
 //!
-//! Output is compact JSON, one object per line, keys in the order of FORMATS.md, numbers in
+//! Output is compact JSON, one object per line, keys in the order of docs/recording-format.md, numbers in
 //! their shortest round-trip form and quaternions canonical (`w >= 0`), so equal data gives
 //! byte-equal files. Poses must be finite: a non-finite number would be written as `null`,
 //! which the reader rejects.

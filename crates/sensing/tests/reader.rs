@@ -1,4 +1,4 @@
-//! The recording reader against FORMATS.md: every error kind with its exact line and field,
+//! The recording reader against docs/recording-format.md: every error kind with its exact line and field,
 //! a valid file using every optional feature, recordings that end inside a skill, scenes.
 
 use sensing::{read_scene, read_scene_from, ErrorKind, Event, FrameAt, Header, RecordingReader};

@@ -103,7 +103,7 @@ pub struct GripperConfig {
     pub min_grip_depth_m: f64,
     /// The gripper's housing above the fingers as a box in the tool frame: extent along tool
     /// x, y and back along −tool z from the pads' end. With the fingers it hides from the
-    /// camera the markers it hovers over (ROBOT-LANGUAGES.md §8: "systematic occlusion while
+    /// camera the markers it hovers over (docs/robot-conventions.md §8: "systematic occlusion while
     /// the gripper holds the object or the arm passes in front").
     pub housing_m: [f64; 3],
     /// Which digital output(s) drive the valve: robotcode's DRL wiring, so that the simulator
@@ -140,7 +140,7 @@ pub struct ObjectConfig {
     pub friction: f64,
 }
 
-/// The camera: where it is, its frame rate and the noise of ROBOT-LANGUAGES.md §8 (the fields
+/// The camera: where it is, its frame rate and the noise of docs/robot-conventions.md §8 (the fields
 /// of [`sensing::noise::CameraNoise`]).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]

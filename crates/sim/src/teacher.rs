@@ -46,7 +46,7 @@ pub enum Step {
     Rearrange(Arrangement),
 }
 
-/// What a demonstrated skill is, in the terms of METHOD §7b.
+/// What a demonstrated skill is, in the terms of docs/method.md §7b.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum SkillKind {
     Pick,
@@ -547,7 +547,7 @@ fn on(t: &str) -> Hand {
     Hand::ReleaseOn(t.to_string())
 }
 
-/// The eight teachers of the paper's study (METHOD §10, Table 4), in the paper's cell.
+/// The eight teachers of the paper's study (docs/method.md §10, Table 4), in the paper's cell.
 ///
 /// Skill counts (pick, place, stack, unstack, non-atomic; total as Table 4):
 /// #1 1,1,2,0,0 (4: never unstack) · #2 1,1,1,1,2 (6) · #3 2,2,2,1,2 (9) · #4 2,1,1,1,1 (6) ·
@@ -963,7 +963,7 @@ mod tests {
         assert!(t.skill_kinds(&cell).is_err(), "ends holding a cube");
     }
 
-    /// Checks FORMATS.md's event rules: start/stop nest, waypoints only inside skills.
+    /// Checks docs/recording-format.md's event rules: start/stop nest, waypoints only inside skills.
     fn check_events(frames: &[Frame]) -> (usize, usize) {
         let mut inside = false;
         let mut skills = 0;

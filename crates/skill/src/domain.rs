@@ -1,4 +1,4 @@
-//! The PDDL domain of a skill library and problems from two network snapshots (METHOD.md §10).
+//! The PDDL domain of a skill library and problems from two network snapshots (docs/method.md §10).
 //!
 //! Types: one per node kind (`gripper`, `spot`, `item` for objects, `world`; `object` is
 //! PDDL's root and so cannot name the object kind), and one per class below its kind

@@ -1,4 +1,4 @@
-//! Effect sets Π⁺ Π⁻ Π⁼, nodes of interest and the ground precondition (METHOD.md §4–5).
+//! Effect sets Π⁺ Π⁻ Π⁼, nodes of interest and the ground precondition (docs/method.md §4–5).
 //!
 //! Two conventions, both documented in docs/skills-format.md:
 //! - **Symmetric predicates** (`PredicateInfo::symmetric`) are canonicalised before any set

@@ -1,4 +1,4 @@
-//! The frame decision tree of METHOD.md §8: in which frame A the waypoints are stored.
+//! The frame decision tree of docs/method.md §8: in which frame A the waypoints are stored.
 //!
 //! related(o, n) is a triplet of Π⁺ whose predicate is a binary *spatial* predicate of the
 //! vocabulary, from o to a node n ≠ o (for a symmetric predicate, o at either end).
@@ -194,7 +194,7 @@ fn pick_anchor(
         })
 }
 
-/// Runs the decision tree of METHOD.md §8.
+/// Runs the decision tree of docs/method.md §8.
 pub fn choose_frame(
     ground: &GroundSkill,
     g_start: &Snapshot,

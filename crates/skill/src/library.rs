@@ -15,7 +15,7 @@
 //!
 //! A repeated name gets the suffix `_2`, `_3`, …. A skill with the same precondition and effects
 //! as an earlier one up to a renaming of parameters (of the same kind and class) is pruned
-//! (METHOD.md §11: duplicates only raise the planner's branching factor); the first is kept and
+//! (docs/method.md §11: duplicates only raise the planner's branching factor); the first is kept and
 //! the pruned one is listed under `pruned` with the skill it duplicates.
 
 use crate::effects::ground_skill;

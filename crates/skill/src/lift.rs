@@ -1,4 +1,4 @@
-//! Lifting (METHOD.md §6): nodes of interest become typed parameters, triplets become atoms.
+//! Lifting (docs/method.md §6): nodes of interest become typed parameters, triplets become atoms.
 //!
 //! Parameter names and order are deterministic: the gripper(s) first (`g`, `g2`, …), then the
 //! manipulated object of the decision tree (`x`), then the other objects in natural id order

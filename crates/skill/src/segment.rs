@@ -1,13 +1,13 @@
 //! Segmentation: a stream of frames (and the network it drives) into demonstrations.
 //!
 //! One demonstration is the frames from a `start` event to a `stop` event, both included
-//! (FORMATS.md). Its record (METHOD.md §3) is G_k, the network just *before* the start frame
+//! (docs/recording-format.md). Its record (docs/method.md §3) is G_k, the network just *before* the start frame
 //! is applied, G_{k+λ}, the network just *after* the stop frame is applied, and the gripper
 //! pose and state of every `waypoint` frame in between. Snapshots are taken only at start and
 //! stop (through a closure), never per frame, so segmenting costs almost nothing.
 //!
 //! By default a non-atomic demonstration (a grasp and a release in one start/stop) is cut at
-//! the top of its carry into a pick and a place (METHOD.md §11, see [`Segmenter`]); that costs
+//! the top of its carry into a pick and a place (docs/method.md §11, see [`Segmenter`]); that costs
 //! a snapshot on a few closed waypoints.
 
 use crate::error::{Context, Error};
@@ -64,7 +64,7 @@ pub struct Unfinished {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SegmentOptions {
     /// Split a non-atomic demonstration (grasp … release in one start/stop) at each carry's
-    /// top into a pick-like and a place-like part (METHOD.md §11). `false` keeps the paper's
+    /// top into a pick-like and a place-like part (docs/method.md §11). `false` keeps the paper's
     /// behaviour: one demonstration per start/stop.
     pub split_non_atomic: bool,
 }
@@ -110,7 +110,7 @@ struct Open {
 /// Frame-by-frame segmenter. For every frame, call [`Segmenter::before_update`], let the
 /// network apply the frame, then call [`Segmenter::after_update`].
 ///
-/// # Automatic segmentation (METHOD.md §11)
+/// # Automatic segmentation (docs/method.md §11)
 ///
 /// Unless built with [`Segmenter::keeping_non_atomic`], a start/stop span in which the gripper
 /// closes (σ 0→1) and later opens (σ 1→0) is cut at the carry's top: the highest closed

@@ -1,4 +1,4 @@
-//! Golden test: the worked example of METHOD.md §7 (Fig. 4 of the paper), from hand-made
+//! Golden test: the worked example of docs/method.md §7 (Fig. 4 of the paper), from hand-made
 //! snapshots: exact Π sets, lifted precondition and effect, and the frame z = n7.
 
 mod common;

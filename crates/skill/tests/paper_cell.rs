@@ -1,4 +1,4 @@
-//! Golden test: the four atomic actions of METHOD.md §7b (pick, place, stack, unstack), and a
+//! Golden test: the four atomic actions of docs/method.md §7b (pick, place, stack, unstack), and a
 //! non-atomic pick-and-place, each learned from a noisy demonstration generated with the
 //! scripted cell and grounded through the semantic network. By default the pick-and-place is
 //! split at its carry's top into a pick and a place that duplicate the atomic ones; keeping

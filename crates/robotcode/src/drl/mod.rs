@@ -1,6 +1,6 @@
 //! The Doosan DRL backend: one complete, runnable module per skill library, and task programs.
 //!
-//! Shape of a module (ROBOT-LANGUAGES.md §3.8, METHOD.md §9):
+//! Shape of a module (docs/robot-conventions.md §3.8, docs/method.md §9):
 //! header comment → `set_velx`/`set_accx` preamble (a `movel` without speed fails on the
 //! controller) → gripper helpers from [`DrlConfig`] → one user coordinate allocated once at
 //! module level (only when a skill needs one) → one `def` per skill. A skill in a parameter's

@@ -50,7 +50,7 @@ fn world_moves_reach_the_controller_in_metres() {
 
 #[test]
 fn user_coordinates_compose_like_tv6_and_tv7() {
-    // ROBOT-LANGUAGES.md §9 TV6: tool z points down with the relative b = 180.
+    // docs/robot-conventions.md §9 TV6: tool z points down with the relative b = 180.
     let program = format!(
         "{PREAMBLE}UC = set_user_cart_coord(posx(500, 100, 20, 90, 0, 0), ref=DR_WORLD)\n\
          movel(posx(0, 0, 200, 0, 180, 0), ref=UC)\n\
