@@ -121,6 +121,7 @@ enum Command {
     /// Print the embedded default configuration (TOML).
     Config,
     /// Benchmarks: `core` (network update, learning), `planner` (a PDDL suite), `study` (the whole study).
+    #[cfg(unix)]
     Bench {
         #[command(subcommand)]
         which: cmd::bench::BenchCommand,
@@ -195,6 +196,7 @@ fn main() -> ExitCode {
             print!("{}", config::DEFAULT_TOML);
             Ok(Code::Success)
         }
+        #[cfg(unix)]
         Command::Bench { which } => cmd::bench::run(which),
     };
     match result {
@@ -207,6 +209,7 @@ fn main() -> ExitCode {
 }
 
 /// `semskill … | head` must end quietly, as Unix tools do, not panic on a closed pipe.
+#[allow(unsafe_code)]
 fn restore_sigpipe() {
     #[cfg(unix)]
     // SAFETY: called first thing in main, before any thread exists; SIG_DFL is a valid handler.

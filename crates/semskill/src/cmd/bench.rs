@@ -5,6 +5,10 @@
 //! timed end to end the same way, killed the same way at the time limit, and their peak memory
 //! is the kernel's figure (`wait4` maximum resident set size, which covers reaped descendants).
 
+// Process and thread clocks, signals and wait4 through libc: Unix only (cmd/mod.rs).
+#![cfg(unix)]
+#![allow(unsafe_code)]
+
 use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
 use anyhow::Context;
 use planner::bench::{median, run_problem, suite_problems, SuiteProblem};

@@ -4,6 +4,10 @@
 //! The two runs must produce the same files byte for byte (rayon maps keep their order); the
 //! benchmark checks it, so a parallel speed-up never comes at the price of determinism.
 
+// Process and thread clocks, signals and wait4 through libc: Unix only (cmd/mod.rs).
+#![cfg(unix)]
+#![allow(unsafe_code)]
+
 use crate::exit::{bad_input, CmdResult, Code};
 use anyhow::Context;
 use exec::report::Timings;
