@@ -35,6 +35,20 @@ impl From<anyhow::Error> for Failure {
     }
 }
 
+impl Failure {
+    /// Prints the failure on stderr; an internal one asks for a report (it is a bug).
+    pub fn report(&self) {
+        if self.code == Code::Internal {
+            eprintln!(
+                "semskill: internal error: {:#} (a bug in semskill: please report it)",
+                self.error
+            );
+        } else {
+            eprintln!("semskill: error: {:#}", self.error);
+        }
+    }
+}
+
 pub type CmdResult<T = Code> = Result<T, Failure>;
 
 /// Marks an error as the user's input being bad (exit 2).
@@ -57,4 +71,22 @@ pub fn bad_input(message: impl fmt::Display) -> Failure {
         code: Code::BadInput,
         error: anyhow::anyhow!("{message}"),
     }
+}
+
+/// An internal failure (exit 1): something semskill itself got wrong.
+pub fn internal(message: impl fmt::Display) -> Failure {
+    Failure {
+        code: Code::Internal,
+        error: anyhow::anyhow!("{message}"),
+    }
+}
+
+/// A panic is a bug: after the standard message, exit 1 as documented (not Rust's 101).
+pub fn exit_1_on_panic() {
+    let standard = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        standard(info);
+        eprintln!("semskill: internal error (a bug in semskill: please report it)");
+        std::process::exit(Code::Internal as i32);
+    }));
 }

@@ -26,8 +26,10 @@ enum Command {
         /// Recordings in the semskill-demo v1 format (JSON Lines).
         #[arg(required = true)]
         recordings: Vec<PathBuf>,
-        /// Output directory (replaced atomically; nothing is written when an input is bad).
-        #[arg(long)]
+        /// Output directory. semskill replaces only the files its manifest there lists; a
+        /// directory holding anything else is refused unless --force. Nothing is written when an
+        /// input is bad.
+        #[arg(short = 'o', long)]
         out: PathBuf,
         /// Configuration file (TOML) overriding the embedded defaults.
         #[arg(long)]
@@ -39,39 +41,52 @@ enum Command {
         /// the paper did (by default it is split at the top of the carry into its atomic skills).
         #[arg(long)]
         keep_non_atomic: bool,
+        /// Write into an output directory that holds files semskill did not write (they are
+        /// left untouched: never deleted, never overwritten).
+        #[arg(long)]
+        force: bool,
     },
     /// Print a snapshot of the semantic network as Graphviz DOT.
     Graph {
+        /// Recording in the semskill-demo v1 format (JSON Lines).
         recording: PathBuf,
         /// Frame index (0 = the first frame after the header).
         #[arg(long)]
         at: usize,
+        /// Configuration file (TOML) overriding the embedded defaults.
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Write to this file instead of stdout.
-        #[arg(short = 'o', long)]
+        /// Write the DOT to this file instead of stdout (replaced atomically).
+        #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "FILE")]
         output: Option<PathBuf>,
     },
     /// Build a PDDL problem from two scenes (initial and goal arrangement).
     Problem {
+        /// Scene of the initial arrangement (a one-frame recording).
         #[arg(long)]
         init: PathBuf,
+        /// Scene of the goal arrangement (a one-frame recording with the same objects).
         #[arg(long)]
         goal: PathBuf,
         /// A directory written by `learn` (for the domain's name and types).
         #[arg(long)]
         domain: Option<PathBuf>,
+        /// Configuration file (TOML): its [network] and [problem] sections apply.
         #[arg(long)]
         config: Option<PathBuf>,
-        #[arg(short = 'o', long)]
+        /// The PDDL problem file to write (replaced atomically).
+        #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "FILE")]
         output: PathBuf,
     },
     /// Solve a planning task with the embedded planner; prints the plan in the IPC format.
     Plan {
+        /// PDDL domain file.
         domain: PathBuf,
+        /// PDDL problem file of that domain.
         problem: PathBuf,
-        /// Also write the plan to this file.
-        #[arg(long)]
+        /// Also write the plan to this file (replaced atomically; a plan an earlier run wrote
+        /// there is removed when this task has none).
+        #[arg(short = 'o', long = "out", visible_alias = "plan-file", value_name = "FILE")]
         plan_file: Option<PathBuf>,
         /// Cost-optimal search (A* with an admissible heuristic).
         #[arg(long)]
@@ -85,27 +100,38 @@ enum Command {
     },
     /// Check a plan step by step: VALID with its cost, or INVALID with the first failing step.
     Validate {
+        /// PDDL domain file.
         domain: PathBuf,
+        /// PDDL problem file of that domain.
         problem: PathBuf,
+        /// Plan file in the IPC format, from any planner.
         plan: PathBuf,
     },
     /// Turn a plan into one DRL task program using the poses of a scene.
     Program {
+        /// The skill library (skills.json, written by `learn`).
         #[arg(long)]
         skills: PathBuf,
+        /// Plan file in the IPC format over those skills.
         #[arg(long)]
         plan: PathBuf,
+        /// Scene of the arrangement the plan starts from (its poses are bound to the calls).
         #[arg(long)]
         scene: PathBuf,
+        /// Configuration file (TOML): its [network] and [drl] sections apply.
         #[arg(long)]
         config: Option<PathBuf>,
-        #[arg(short = 'o', long)]
+        /// Write the task program to this file instead of stdout (replaced atomically).
+        #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "FILE")]
         output: Option<PathBuf>,
     },
     /// Run the simulated study of the paper: eight virtual teachers, 448 plans, executed.
     Study {
-        #[arg(long, default_value = "study")]
+        /// Output directory (checked before any work). semskill replaces only the files its
+        /// manifest there lists; a directory holding anything else is refused unless --force.
+        #[arg(short = 'o', long, default_value = "study")]
         out: PathBuf,
+        /// Seed of the teachers' and camera's randomness (the same seed, the same study).
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Only the first N teachers (1..=8).
@@ -117,6 +143,10 @@ enum Command {
         /// Configuration file (TOML): its [network], [drl] and [problem] sections apply.
         #[arg(long)]
         config: Option<PathBuf>,
+        /// Write into an output directory that holds files semskill did not write (they are
+        /// left untouched: never deleted, never overwritten).
+        #[arg(long)]
+        force: bool,
     },
     /// Print the embedded default configuration (TOML).
     Config,
@@ -129,6 +159,7 @@ enum Command {
 
 fn main() -> ExitCode {
     restore_sigpipe();
+    exit::exit_1_on_panic();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Learn {
@@ -137,12 +168,14 @@ fn main() -> ExitCode {
             config,
             domain_name,
             keep_non_atomic,
+            force,
         } => cmd::learn::run(
             &recordings,
             &out,
             config.as_deref(),
             &domain_name,
             keep_non_atomic,
+            force,
         ),
         Command::Graph {
             recording,
@@ -190,17 +223,22 @@ fn main() -> ExitCode {
             teachers,
             cell,
             config,
-        } => cmd::study::run(&out, seed, teachers, cell.as_deref(), config.as_deref()),
-        Command::Config => {
-            print!("{}", config::DEFAULT_TOML);
-            Ok(Code::Success)
-        }
+            force,
+        } => cmd::study::run(
+            &out,
+            seed,
+            teachers,
+            cell.as_deref(),
+            config.as_deref(),
+            force,
+        ),
+        Command::Config => fsutil::print(config::DEFAULT_TOML).map(|()| Code::Success),
         Command::Bench { which } => cmd::bench::run(which),
     };
     match result {
         Ok(code) => ExitCode::from(code as u8),
         Err(failure) => {
-            eprintln!("semskill: error: {:#}", failure.error);
+            failure.report();
             ExitCode::from(failure.code as u8)
         }
     }

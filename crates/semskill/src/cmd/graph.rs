@@ -2,7 +2,7 @@
 
 use crate::config;
 use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
-use crate::fsutil::write_file_atomically;
+use crate::fsutil::{check_output_file, write_file_atomically};
 use std::path::Path;
 
 pub fn run(
@@ -11,6 +11,9 @@ pub fn run(
     config_path: Option<&Path>,
     output: Option<&Path>,
 ) -> CmdResult {
+    if let Some(path) = output {
+        check_output_file(path)?;
+    }
     let config = config::load(config_path).or_bad_input()?;
     let mut reader = sensing::RecordingReader::open(recording).or_bad_input()?;
     let mut network = semnet::SemanticNetwork::new(reader.header(), &config.network);
@@ -31,8 +34,11 @@ pub fn run(
     }
     let dot = semnet::dot::to_dot(&network.snapshot());
     match output {
-        Some(path) => write_file_atomically(path, dot.as_bytes())?,
-        None => print!("{dot}"),
+        Some(path) => {
+            write_file_atomically(path, dot.as_bytes())?;
+            crate::fsutil::print(&format!("wrote {}\n", path.display()))?;
+        }
+        None => crate::fsutil::print(&dot)?,
     }
     Ok(Code::Success)
 }

@@ -1,8 +1,9 @@
-//! `semskill learn`: recordings → domain.pddl, skills.drl, skills.json, written atomically.
+//! `semskill learn`: recordings → domain.pddl, skills.drl, skills.json, written by the
+//! manifest rule of `fsutil` (the output directory is checked before any recording is read).
 
 use crate::config;
-use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
-use crate::fsutil::replace_dir_atomically;
+use crate::exit::{bad_input, CmdResult, Code, Failure, OrBadInput};
+use crate::fsutil::OutputDir;
 use skill::library::Added;
 use skill::{learn_skill, Library};
 use std::path::{Path, PathBuf};
@@ -13,6 +14,7 @@ pub fn run(
     config_path: Option<&Path>,
     domain_name: &str,
     keep_non_atomic: bool,
+    force: bool,
 ) -> CmdResult {
     let config = config::load(config_path).or_bad_input()?;
     if !sensing::is_safe_identifier(domain_name) {
@@ -20,6 +22,8 @@ pub fn run(
             "--domain-name: `{domain_name}` is not an identifier ([a-z][a-z0-9_]*)"
         )));
     }
+    // Before any long work: an output that cannot be written fails now, not after learning.
+    let output = OutputDir::prepare(out, "learn", force)?;
     let mut library = Library::new();
     let mut vocabulary = None;
     let mut report = Vec::new();
@@ -49,31 +53,58 @@ pub fn run(
     }
     let vocabulary = vocabulary.unwrap_or_else(semnet::Vocabulary::table3);
     if library.skills.is_empty() {
-        return Err(bad_input(
-            "no complete skill in the recordings (a skill is the frames from a `start` to a `stop` event)",
-        ));
+        return Err(bad_input(format!(
+            "{}: no complete skill in the recording(s) (a skill is the frames from a `start` to a `stop` event)",
+            list_paths(recordings)
+        )));
     }
-    let domain = skill::domain_from_library(&library, &vocabulary, domain_name).or_bad_input()?;
+    let domain = skill::domain_from_library(&library, &vocabulary, domain_name)
+        .map_err(|e| name_recordings(e, recordings))?;
     let domain_text = pddl::print_domain(&domain);
     let programs = exec::skill_programs(&library).or_bad_input()?;
     let drl = robotcode::drl::emit_module(&programs, &config.drl).or_bad_input()?;
     let json = library.to_json_string();
-    replace_dir_atomically(
-        out,
-        &[
-            (PathBuf::from("domain.pddl"), domain_text.into_bytes()),
-            (PathBuf::from("skills.drl"), drl.into_bytes()),
-            (PathBuf::from("skills.json"), json.into_bytes()),
-        ],
-    )?;
-    println!(
-        "learned {} skill(s) from {} recording(s) ({frames} frames) into {}:",
+    let written = output.write(&[
+        (PathBuf::from("domain.pddl"), domain_text.into_bytes()),
+        (PathBuf::from("skills.drl"), drl.into_bytes()),
+        (PathBuf::from("skills.json"), json.into_bytes()),
+    ])?;
+    super::report_removed(out, &written);
+    let mut text = format!(
+        "learned {} skill(s) from {} recording(s) ({frames} frames) into {}:\n",
         library.skills.len(),
         recordings.len(),
         out.display()
     );
     for line in report {
-        println!("{line}");
+        text.push_str(&line);
+        text.push('\n');
     }
+    crate::fsutil::print(&text)?;
     Ok(Code::Success)
+}
+
+fn list_paths(paths: &[PathBuf]) -> String {
+    let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    names.join(", ")
+}
+
+/// The domain's errors know no file: a class collision is located in the header (line 1) of
+/// the recordings declaring either class; any other error names every recording.
+fn name_recordings(error: skill::Error, recordings: &[PathBuf]) -> Failure {
+    if let skill::Error::IdentifierCollision { first, second, .. } = &error {
+        let declaring: Vec<String> = recordings
+            .iter()
+            .filter(|path| {
+                sensing::RecordingReader::open(path).is_ok_and(|r| {
+                    r.header().classes.contains_key(first) || r.header().classes.contains_key(second)
+                })
+            })
+            .map(|path| format!("{}:1: classes", path.display()))
+            .collect();
+        if !declaring.is_empty() {
+            return bad_input(format!("{}: {error}", declaring.join(", ")));
+        }
+    }
+    bad_input(format!("{}: {error}", list_paths(recordings)))
 }

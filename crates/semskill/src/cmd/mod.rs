@@ -71,3 +71,58 @@ pub fn read_text(path: &Path) -> CmdResult<String> {
         .with_context(|| format!("{}: cannot read", path.display()))
         .or_bad_input()
 }
+
+/// Says on stderr which files of an earlier run a command removed from its output directory.
+pub fn report_removed(dir: &Path, written: &crate::fsutil::Written) {
+    let n = written.removed.len();
+    if n == 0 {
+        return;
+    }
+    let mut shown = written.removed[..n.min(5)].join(", ");
+    if n > 5 {
+        shown.push_str(&format!(" and {} more", n - 5));
+    }
+    eprintln!(
+        "semskill: removed {n} file(s) from {} that an earlier run wrote and this one does not: {shown}",
+        dir.display()
+    );
+}
+
+/// The problem's errors know no file: name the scenes. Two ids mapping to one identifier are
+/// located at the line of the initial scene that declares them (the header for spots and the
+/// gripper, the frame for objects); any other error names both scenes.
+pub fn name_scenes(error: skill::Error, init: &Path, goal: &Path) -> crate::exit::Failure {
+    if let skill::Error::IdentifierCollision { first, second, .. } = &error {
+        if let Some(at) = locate_ids(init, &[first, second]) {
+            return crate::exit::bad_input(format!("{}:{at}: {error}", init.display()));
+        }
+    }
+    let message = match &error {
+        skill::Error::Problem { message } => message.clone(),
+        other => other.to_string(),
+    };
+    crate::exit::bad_input(format!(
+        "{} (initial scene), {} (goal scene): {message}",
+        init.display(),
+        goal.display()
+    ))
+}
+
+/// `LINE: FIELD` of the first declaration of any of `ids` in a scene or recording.
+fn locate_ids(path: &Path, ids: &[&String]) -> Option<String> {
+    let mut reader = sensing::RecordingReader::open(path).ok()?;
+    let header = reader.header();
+    if ids.contains(&&header.gripper_id) {
+        return Some("1: gripper.id".to_string());
+    }
+    if header.spots.iter().any(|s| ids.contains(&&s.id)) {
+        return Some("1: spots".to_string());
+    }
+    for item in reader.by_ref() {
+        let sensing::FrameAt { line, frame } = item.ok()?;
+        if frame.objects.iter().any(|o| ids.contains(&&o.id)) {
+            return Some(format!("{line}: objects"));
+        }
+    }
+    None
+}

@@ -1,7 +1,7 @@
 //! `semskill plan`: parse, ground and search in process; the plan in the IPC format.
 
 use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
-use crate::fsutil::write_file_atomically;
+use crate::fsutil::{check_output_file, remove_stale_plan, write_file_atomically};
 use planner::{Engine, Limit, Options, SearchLimits, Status};
 use std::path::Path;
 use std::time::Duration;
@@ -43,6 +43,9 @@ pub fn run(
         Some(mb) => Some(usize::try_from(mb.saturating_mul(1 << 20)).unwrap_or(usize::MAX)),
         None => None,
     };
+    if let Some(path) = plan_file {
+        check_output_file(path)?;
+    }
     let (domain, problem) = read_task(domain_path, problem_path)?;
     let options = Options {
         engine: if optimal {
@@ -62,7 +65,10 @@ pub fn run(
             if let Some(path) = plan_file {
                 write_file_atomically(path, text.as_bytes())?;
             }
-            print!("{text}");
+            crate::fsutil::print(&text)?;
+            if let Some(path) = plan_file {
+                eprintln!("semskill: wrote {}", path.display());
+            }
             eprintln!(
                 "semskill: plan found: {} step(s), {} state(s) expanded, {:.3} ms (ground {:.3} ms, search {:.3} ms)",
                 plan.steps.len(),
@@ -75,6 +81,9 @@ pub fn run(
         }
         Status::Unsolvable(explanation) => {
             eprintln!("semskill: unsolvable: {explanation}");
+            if let Some(path) = plan_file {
+                remove_stale_plan(path);
+            }
             Ok(Code::Unsolvable)
         }
         Status::LimitReached(limit) => {
@@ -86,6 +95,9 @@ pub fn run(
                 "semskill: stopped by the {which} after {} state(s) expanded",
                 solution.stats.expanded
             );
+            if let Some(path) = plan_file {
+                remove_stale_plan(path);
+            }
             Ok(Code::LimitReached)
         }
     }

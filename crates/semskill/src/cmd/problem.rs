@@ -2,7 +2,7 @@
 
 use crate::config;
 use crate::exit::{CmdResult, Code, OrBadInput};
-use crate::fsutil::write_file_atomically;
+use crate::fsutil::{check_output_file, write_file_atomically};
 use std::path::Path;
 
 pub fn run(
@@ -12,6 +12,7 @@ pub fn run(
     config_path: Option<&Path>,
     output: &Path,
 ) -> CmdResult {
+    check_output_file(output)?;
     let config = config::load(config_path).or_bad_input()?;
     let (init_snapshot, vocabulary) = super::ground_scene(init, &config)?;
     let (goal_snapshot, _) = super::ground_scene(goal, &config)?;
@@ -35,15 +36,15 @@ pub fn run(
         &vocabulary,
         &name,
     )
-    .or_bad_input()?;
+    .map_err(|e| super::name_scenes(e, init, goal))?;
     write_file_atomically(output, pddl::print_problem(&problem).as_bytes())?;
-    println!(
-        "wrote {}: {} objects, {} initial atoms, {} goal atoms",
+    crate::fsutil::print(&format!(
+        "wrote {}: {} objects, {} initial atoms, {} goal atoms\n",
         output.display(),
         problem.objects.len(),
         problem.init.len(),
         problem.goal.len()
-    );
+    ))?;
     Ok(Code::Success)
 }
 

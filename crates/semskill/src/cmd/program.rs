@@ -2,7 +2,7 @@
 
 use crate::config;
 use crate::exit::{CmdResult, Code, OrBadInput};
-use crate::fsutil::write_file_atomically;
+use crate::fsutil::{check_output_file, write_file_atomically};
 use std::path::Path;
 
 pub fn run(
@@ -12,6 +12,9 @@ pub fn run(
     config_path: Option<&Path>,
     output: Option<&Path>,
 ) -> CmdResult {
+    if let Some(path) = output {
+        check_output_file(path)?;
+    }
     let config = config::load(config_path).or_bad_input()?;
     let skills_text = super::read_text(skills_path)?;
     let library = skill::Library::from_json_str(&skills_text)
@@ -27,8 +30,15 @@ pub fn run(
     let programs = exec::skill_programs(&library).or_bad_input()?;
     let text = robotcode::drl::emit_task_program(&programs, &calls, &config.drl).or_bad_input()?;
     match output {
-        Some(path) => write_file_atomically(path, text.as_bytes())?,
-        None => print!("{text}"),
+        Some(path) => {
+            write_file_atomically(path, text.as_bytes())?;
+            crate::fsutil::print(&format!(
+                "wrote {}: {} skill call(s)\n",
+                path.display(),
+                calls.len()
+            ))?;
+        }
+        None => crate::fsutil::print(&text)?,
     }
     Ok(Code::Success)
 }

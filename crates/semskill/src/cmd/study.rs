@@ -1,9 +1,10 @@
 //! `semskill study`: the paper's study, simulated end to end; the report on stdout, DIR written
-//! atomically (report.json, teachers/, scenes/, problems/, plans/, programs/).
+//! by the manifest rule of `fsutil` (report.json, teachers/, scenes/, problems/, plans/,
+//! programs/), checked before any simulation.
 
 use crate::config;
 use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
-use crate::fsutil::replace_dir_atomically;
+use crate::fsutil::OutputDir;
 use exec::study::{Phase, Progress};
 use std::io::{IsTerminal, Write};
 use std::path::Path;
@@ -73,6 +74,7 @@ pub fn run(
     teachers: usize,
     cell_path: Option<&Path>,
     config_path: Option<&Path>,
+    force: bool,
 ) -> CmdResult {
     if !(1..=8).contains(&teachers) {
         return Err(bad_input(format!(
@@ -107,6 +109,8 @@ pub fn run(
             describe_wiring(&settings.drl.gripper)
         )));
     }
+    // Before any simulation: an output that cannot be written fails now, not after the study.
+    let output_dir = OutputDir::prepare(out, "study", force)?;
     let defaults = exec::StudyConfig::default();
     let config = exec::StudyConfig {
         cell,
@@ -124,13 +128,14 @@ pub fn run(
     let progress = |p: Progress| reporter.report(p);
     // Whatever fails inside the study is a bug or a simulator fault, never the user's input.
     let output = exec::run_study(&config, &progress).map_err(anyhow::Error::from)?;
-    replace_dir_atomically(out, &output.files)?;
-    print!("{}", output.report.to_table());
-    println!(
-        "\nwrote {} ({} files: report.json, teachers/, scenes/, problems/, plans/, programs/)",
+    let written = output_dir.write(&output.files)?;
+    super::report_removed(out, &written);
+    crate::fsutil::print(&format!(
+        "{}\nwrote {} ({} files: report.json, teachers/, scenes/, problems/, plans/, programs/)\n",
+        output.report.to_table(),
         out.display(),
         output.files.len()
-    );
+    ))?;
     Ok(Code::Success)
 }
 

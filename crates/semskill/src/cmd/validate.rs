@@ -12,7 +12,7 @@ pub fn run(domain_path: &Path, problem_path: &Path, plan_path: &Path) -> CmdResu
     let validation = planner::validate::validate(&domain, &problem, &plan)
         .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
         .or_bad_input()?;
-    println!("{validation}");
+    crate::fsutil::print(&format!("{validation}\n"))?;
     Ok(match validation {
         Validation::Valid { .. } => Code::Success,
         Validation::Invalid { .. } => Code::InvalidPlan,
