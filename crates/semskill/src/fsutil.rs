@@ -150,6 +150,15 @@ pub fn write_dir(
             )));
         }
     }
+    // A path both written and needed as a directory (`a` and `a/b`) is a bug of the command.
+    if let Some(rel) = new.keys().find(|rel| {
+        let prefix = format!("{rel}/");
+        new.range(prefix.clone()..).next().is_some_and(|(k, _)| k.starts_with(&prefix))
+    }) {
+        return Err(internal(format!(
+            "output path `{rel}` is both a file and a directory"
+        )));
+    }
     let top_created = create_dir_tracking(dir)?;
     let mut cleanup = Cleanup {
         dirs: top_created,
@@ -604,7 +613,10 @@ fn create_dir_tracking(dir: &Path) -> CmdResult<Vec<PathBuf>> {
                     at.display()
                 )))
             }
-            Err(e) if e.kind() == ErrorKind::NotFound => missing.push(at.to_path_buf()),
+            // Not a directory: a file further up, found and named on the way up.
+            Err(e) if matches!(e.kind(), ErrorKind::NotFound | ErrorKind::NotADirectory) => {
+                missing.push(at.to_path_buf())
+            }
             Err(e) => return Err(io_failure(at, "cannot read", e)),
         }
         match at.parent() {
@@ -689,6 +701,10 @@ fn parent_dir(path: &Path) -> PathBuf {
         _ => PathBuf::from("."),
     }
 }
+
+#[cfg(test)]
+#[path = "fsutil_proptest.rs"]
+mod proptest_outputs;
 
 #[cfg(test)]
 mod tests {

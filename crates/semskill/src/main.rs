@@ -29,7 +29,7 @@ enum Command {
         /// Output directory. semskill replaces only the files its manifest there lists; a
         /// directory holding anything else is refused unless --force. Nothing is written when an
         /// input is bad.
-        #[arg(short = 'o', long)]
+        #[arg(short = 'o', long, value_name = "DIR")]
         out: PathBuf,
         /// Configuration file (TOML) overriding the embedded defaults.
         #[arg(long)]
@@ -129,7 +129,7 @@ enum Command {
     Study {
         /// Output directory (checked before any work). semskill replaces only the files its
         /// manifest there lists; a directory holding anything else is refused unless --force.
-        #[arg(short = 'o', long, default_value = "study")]
+        #[arg(short = 'o', long, value_name = "DIR", default_value = "study")]
         out: PathBuf,
         /// Seed of the teachers' and camera's randomness (the same seed, the same study).
         #[arg(long, default_value_t = 1)]
@@ -250,5 +250,55 @@ fn restore_sigpipe() {
     // SAFETY: called first thing in main, before any thread exists; SIG_DFL is a valid handler.
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    /// Every visible argument and option of every command, with its command's path.
+    fn arguments(cmd: &clap::Command, path: &str, out: &mut Vec<(String, clap::Arg)>) {
+        for arg in cmd.get_arguments() {
+            let id = arg.get_id().as_str();
+            if id != "help" && id != "version" && !arg.is_hide_set() {
+                out.push((path.to_string(), arg.clone()));
+            }
+        }
+        for sub in cmd.get_subcommands().filter(|s| !s.is_hide_set()) {
+            arguments(sub, &format!("{path} {}", sub.get_name()), out);
+        }
+    }
+
+    #[test]
+    fn every_argument_and_option_has_help_text() {
+        let mut all = Vec::new();
+        arguments(&Cli::command(), "semskill", &mut all);
+        assert!(all.len() > 30, "found the arguments");
+        let missing: Vec<String> = all
+            .iter()
+            .filter(|(_, a)| a.get_help().is_none())
+            .map(|(path, a)| format!("{path}: {}", a.get_id()))
+            .collect();
+        assert!(missing.is_empty(), "no help text: {missing:?}");
+    }
+
+    #[test]
+    fn every_output_is_dash_o_or_dash_dash_out() {
+        let mut all = Vec::new();
+        arguments(&Cli::command(), "semskill", &mut all);
+        let outputs: Vec<&(String, clap::Arg)> = all
+            .iter()
+            .filter(|(_, a)| ["out", "output", "plan_file"].contains(&a.get_id().as_str()))
+            .collect();
+        assert_eq!(outputs.len(), 6, "learn, graph, problem, plan, program, study");
+        for (path, arg) in outputs {
+            assert_eq!(
+                (arg.get_short(), arg.get_long()),
+                (Some('o'), Some("out")),
+                "{path}"
+            );
+        }
     }
 }

@@ -68,6 +68,7 @@ pub enum BenchCommand {
         /// Only the first N teachers (1..=8).
         #[arg(long, default_value_t = 8)]
         teachers: usize,
+        /// Seed of the study (as `semskill study --seed`).
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Threads of the parallel run (default: the cores available).
