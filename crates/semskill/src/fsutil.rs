@@ -153,7 +153,9 @@ pub fn write_dir(
     // A path both written and needed as a directory (`a` and `a/b`) is a bug of the command.
     if let Some(rel) = new.keys().find(|rel| {
         let prefix = format!("{rel}/");
-        new.range(prefix.clone()..).next().is_some_and(|(k, _)| k.starts_with(&prefix))
+        new.range(prefix.clone()..)
+            .next()
+            .is_some_and(|(k, _)| k.starts_with(&prefix))
     }) {
         return Err(internal(format!(
             "output path `{rel}` is both a file and a directory"
@@ -317,8 +319,8 @@ pub fn remove_stale_plan(path: &Path) {
     let Ok(meta) = fs::symlink_metadata(path) else {
         return;
     };
-    let recognised = meta.is_file()
-        && fs::read_to_string(path).is_ok_and(|text| is_semskill_plan(&text, path));
+    let recognised =
+        meta.is_file() && fs::read_to_string(path).is_ok_and(|text| is_semskill_plan(&text, path));
     if !recognised {
         eprintln!(
             "semskill: warning: {}: left alone: it is not a plan semskill wrote (and holds no plan for this task)",
@@ -365,7 +367,9 @@ struct DirState {
 fn inspect(dir: &Path) -> CmdResult<DirState> {
     let manifest_path = dir.join(MANIFEST);
     let (has_manifest, manifest) = match fs::symlink_metadata(&manifest_path) {
-        Err(e) if e.kind() == ErrorKind::NotFound => (false, Manifest::new("", &BTreeSet::new(), &BTreeSet::new())),
+        Err(e) if e.kind() == ErrorKind::NotFound => {
+            (false, Manifest::new("", &BTreeSet::new(), &BTreeSet::new()))
+        }
         Err(e) => return Err(io_failure(&manifest_path, "cannot read", e)),
         Ok(meta) if !meta.is_file() => {
             return Err(untrusted(&manifest_path, "it is not a regular file"))
@@ -421,7 +425,11 @@ fn walk(
             walk(dir, &child, files, descend, foreign)?;
             continue;
         }
-        foreign.push(if meta.is_dir() { format!("{child}/") } else { child });
+        foreign.push(if meta.is_dir() {
+            format!("{child}/")
+        } else {
+            child
+        });
     }
     Ok(())
 }
@@ -491,7 +499,8 @@ fn output_relative(path: &Path) -> CmdResult<String> {
 
 /// The proper ancestors of a relative path: `a/b/c` → `a`, `a/b`.
 fn ancestors(rel: &str) -> impl Iterator<Item = String> + '_ {
-    rel.match_indices('/').map(move |(i, _)| rel[..i].to_string())
+    rel.match_indices('/')
+        .map(move |(i, _)| rel[..i].to_string())
 }
 
 /// Entries in the way of this run's outputs: where a directory is needed, something that is
@@ -504,9 +513,10 @@ fn conflicts(
 ) -> CmdResult<Vec<String>> {
     let mut blocked: Vec<String> = Vec::new();
     let under_blocked = |rel: &str, blocked: &[String]| {
-        blocked
-            .iter()
-            .any(|b| rel.strip_prefix(b.as_str()).is_some_and(|r| r.starts_with('/')))
+        blocked.iter().any(|b| {
+            rel.strip_prefix(b.as_str())
+                .is_some_and(|r| r.starts_with('/'))
+        })
     };
     // Parents come first in the set, so a blocked parent hides its children (which would be
     // reached through it).
@@ -554,7 +564,11 @@ fn plain_entry(dir: &Path, rel: &str, want_dir: bool) -> CmdResult<bool> {
     }
     let path = dir.join(rel);
     match fs::symlink_metadata(&path) {
-        Ok(meta) => Ok(if want_dir { meta.is_dir() } else { meta.is_file() }),
+        Ok(meta) => Ok(if want_dir {
+            meta.is_dir()
+        } else {
+            meta.is_file()
+        }),
         Err(e) if e.kind() == ErrorKind::NotFound => Ok(false),
         Err(e) => Err(io_failure(&path, "cannot read", e)),
     }
@@ -725,15 +739,27 @@ mod tests {
     fn a_rewrite_replaces_the_listed_files_and_removes_the_stale_ones() {
         let root = tempfile::tempdir().unwrap();
         let dir = root.path().join("out");
-        write_dir(&dir, "t", false, &files(&[("a.txt", "1"), ("sub/b.txt", "2")])).unwrap();
+        write_dir(
+            &dir,
+            "t",
+            false,
+            &files(&[("a.txt", "1"), ("sub/b.txt", "2")]),
+        )
+        .unwrap();
         assert_eq!(manifest_of(&dir).dirs, vec!["sub".to_string()]);
         let written = write_dir(&dir, "t", false, &files(&[("a.txt", "3")])).unwrap();
         assert_eq!(written.removed, vec!["sub/b.txt".to_string()]);
         assert_eq!(fs::read(dir.join("a.txt")).unwrap(), b"3");
-        assert!(!dir.join("sub").exists(), "the directory semskill created is gone");
+        assert!(
+            !dir.join("sub").exists(),
+            "the directory semskill created is gone"
+        );
         let m = manifest_of(&dir);
         assert_eq!((m.files, m.dirs), (vec!["a.txt".to_string()], vec![]));
-        let names: Vec<_> = fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
         assert_eq!(names.len(), 2, "no temporary file left behind: {names:?}");
     }
 
@@ -745,7 +771,10 @@ mod tests {
         write_dir(&a, "learn", false, &out).unwrap();
         write_dir(&b, "learn", false, &out).unwrap();
         write_dir(&b, "learn", false, &out).unwrap();
-        assert_eq!(fs::read(a.join(MANIFEST)).unwrap(), fs::read(b.join(MANIFEST)).unwrap());
+        assert_eq!(
+            fs::read(a.join(MANIFEST)).unwrap(),
+            fs::read(b.join(MANIFEST)).unwrap()
+        );
     }
 
     #[test]
@@ -756,7 +785,10 @@ mod tests {
         let err = write_dir(dir, "t", false, &files(&[("a.txt", "1")])).unwrap_err();
         assert_eq!(err.code, Code::BadInput);
         let message = format!("{:#}", err.error);
-        assert!(message.contains("notes.txt") && message.contains("--force"), "{message}");
+        assert!(
+            message.contains("notes.txt") && message.contains("--force"),
+            "{message}"
+        );
         assert!(!dir.join("a.txt").exists() && !dir.join(MANIFEST).exists());
         write_dir(dir, "t", true, &files(&[("a.txt", "1")])).unwrap();
         write_dir(dir, "t", true, &files(&[("b.txt", "1")])).unwrap();
@@ -792,7 +824,10 @@ mod tests {
                 let err = write_dir(&dir, "t", force, &files(&[("a.txt", "1")])).unwrap_err();
                 let message = format!("{:#}", err.error);
                 assert_eq!(err.code, Code::BadInput, "{bad}");
-                assert!(message.contains(MANIFEST) && message.contains("files[0]"), "{message}");
+                assert!(
+                    message.contains(MANIFEST) && message.contains("files[0]"),
+                    "{message}"
+                );
             }
         }
         assert_eq!(fs::read(root.path().join("precious")).unwrap(), b"keep");
@@ -832,13 +867,19 @@ mod tests {
         fs::set_permissions(&f, fs::Permissions::from_mode(0o640)).unwrap();
         write_file_atomically(&f, b"new").unwrap();
         assert_eq!(fs::read(&f).unwrap(), b"new");
-        assert_eq!(fs::metadata(&f).unwrap().permissions().mode() & 0o777, 0o640);
+        assert_eq!(
+            fs::metadata(&f).unwrap().permissions().mode() & 0o777,
+            0o640
+        );
     }
 
     #[test]
     fn a_semskill_plan_is_recognised_and_nothing_else() {
         let p = Path::new("p.plan");
-        assert!(is_semskill_plan("(pick g a)\n(place g a b)\n; cost = 2 (unit cost)\n", p));
+        assert!(is_semskill_plan(
+            "(pick g a)\n(place g a b)\n; cost = 2 (unit cost)\n",
+            p
+        ));
         assert!(!is_semskill_plan("(pick g a)\n; cost = 2 (unit cost)\n", p));
         assert!(!is_semskill_plan("(pick g a)\n", p));
         assert!(!is_semskill_plan("my notes\n; cost = 0 (unit cost)\n", p));

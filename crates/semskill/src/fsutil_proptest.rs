@@ -121,8 +121,10 @@ fn run(
         Earlier::None => {}
         Earlier::Run(files) => {
             let files: BTreeSet<&String> = files.iter().collect();
-            let out: Vec<(PathBuf, Vec<u8>)> =
-                files.iter().map(|f| (PathBuf::from(f), b"old".to_vec())).collect();
+            let out: Vec<(PathBuf, Vec<u8>)> = files
+                .iter()
+                .map(|f| (PathBuf::from(f), b"old".to_vec()))
+                .collect();
             // Contradictory sets (`a` and `a/b`) are refused; the directory is then empty.
             let _ = write_dir(&dir, "t", true, &out);
         }
@@ -164,8 +166,10 @@ fn run(
         Err(_) => BTreeSet::new(),
     };
     let before = snapshot(root.path());
-    let files: Vec<(PathBuf, Vec<u8>)> =
-        new.iter().map(|(p, c)| (PathBuf::from(p), vec![*c, b'!'])).collect();
+    let files: Vec<(PathBuf, Vec<u8>)> = new
+        .iter()
+        .map(|(p, c)| (PathBuf::from(p), vec![*c, b'!']))
+        .collect();
     let result = write_dir(&dir, "t", force, &files);
     let after = snapshot(root.path());
 
@@ -176,7 +180,8 @@ fn run(
             match entry {
                 // Directories: still there (their mtime changes when entries come and go).
                 Entry::Dir
-                    if inside(rel).is_some_and(|r| manifest_dirs.contains(&r)) && result.is_ok() => {}
+                    if inside(rel).is_some_and(|r| manifest_dirs.contains(&r))
+                        && result.is_ok() => {}
                 _ => prop_assert_eq!(after.get(rel), Some(entry), "{} was touched", rel),
             }
         }
@@ -190,11 +195,18 @@ fn run(
                 .any(|a| new.keys().any(|b| b.starts_with(&format!("{a}/"))));
             prop_assert_eq!(
                 failure.code,
-                if contradictory { Code::Internal } else { Code::BadInput }
+                if contradictory {
+                    Code::Internal
+                } else {
+                    Code::BadInput
+                }
             );
         }
         Ok(written) => {
-            prop_assert!(!matches!(earlier, Earlier::Hostile(_)), "a hostile manifest was trusted");
+            prop_assert!(
+                !matches!(earlier, Earlier::Hostile(_)),
+                "a hostile manifest was trusted"
+            );
             let m = read_manifest(&dir.join(MANIFEST)).unwrap();
             prop_assert_eq!(&m.files, &new.keys().cloned().collect::<Vec<_>>());
             prop_assert_eq!(&written.files, &m.files);
@@ -203,13 +215,16 @@ fn run(
             }
             for stale in listed.iter().filter(|f| !new.contains_key(*f)) {
                 if matches!(before.get(&format!("out/{stale}")), Some(Entry::File(..)))
-                    && ancestors(stale).all(|a| before.get(&format!("out/{a}")) == Some(&Entry::Dir))
+                    && ancestors(stale)
+                        .all(|a| before.get(&format!("out/{a}")) == Some(&Entry::Dir))
                 {
                     prop_assert!(!dir.join(stale).exists(), "stale {} kept", stale);
                 }
             }
             prop_assert!(
-                after.keys().all(|k| !k.rsplit('/').next().unwrap().starts_with(TMP_PREFIX)),
+                after
+                    .keys()
+                    .all(|k| !k.rsplit('/').next().unwrap().starts_with(TMP_PREFIX)),
                 "a temporary file was left behind"
             );
             if !force {

@@ -57,7 +57,12 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
         /// Write the DOT to this file instead of stdout (replaced atomically).
-        #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "FILE")]
+        #[arg(
+            short = 'o',
+            long = "out",
+            visible_alias = "output",
+            value_name = "FILE"
+        )]
         output: Option<PathBuf>,
     },
     /// Build a PDDL problem from two scenes (initial and goal arrangement).
@@ -75,7 +80,12 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
         /// The PDDL problem file to write (replaced atomically).
-        #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "FILE")]
+        #[arg(
+            short = 'o',
+            long = "out",
+            visible_alias = "output",
+            value_name = "FILE"
+        )]
         output: PathBuf,
     },
     /// Solve a planning task with the embedded planner; prints the plan in the IPC format.
@@ -86,7 +96,12 @@ enum Command {
         problem: PathBuf,
         /// Also write the plan to this file (replaced atomically; a plan an earlier run wrote
         /// there is removed when this task has none).
-        #[arg(short = 'o', long = "out", visible_alias = "plan-file", value_name = "FILE")]
+        #[arg(
+            short = 'o',
+            long = "out",
+            visible_alias = "plan-file",
+            value_name = "FILE"
+        )]
         plan_file: Option<PathBuf>,
         /// Cost-optimal search (A* with an admissible heuristic).
         #[arg(long)]
@@ -122,7 +137,12 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
         /// Write the task program to this file instead of stdout (replaced atomically).
-        #[arg(short = 'o', long = "out", visible_alias = "output", value_name = "FILE")]
+        #[arg(
+            short = 'o',
+            long = "out",
+            visible_alias = "output",
+            value_name = "FILE"
+        )]
         output: Option<PathBuf>,
     },
     /// Run the simulated study of the paper: eight virtual teachers, 448 plans, executed.
@@ -292,7 +312,11 @@ mod tests {
             .iter()
             .filter(|(_, a)| ["out", "output", "plan_file"].contains(&a.get_id().as_str()))
             .collect();
-        assert_eq!(outputs.len(), 6, "learn, graph, problem, plan, program, study");
+        assert_eq!(
+            outputs.len(),
+            6,
+            "learn, graph, problem, plan, program, study"
+        );
         for (path, arg) in outputs {
             assert_eq!(
                 (arg.get_short(), arg.get_long()),

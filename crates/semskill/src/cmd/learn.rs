@@ -97,7 +97,8 @@ fn name_recordings(error: skill::Error, recordings: &[PathBuf]) -> Failure {
             .iter()
             .filter(|path| {
                 sensing::RecordingReader::open(path).is_ok_and(|r| {
-                    r.header().classes.contains_key(first) || r.header().classes.contains_key(second)
+                    r.header().classes.contains_key(first)
+                        || r.header().classes.contains_key(second)
                 })
             })
             .map(|path| format!("{}:1: classes", path.display()))
