@@ -207,7 +207,7 @@ pub fn write_dir(
     let mut staged = Vec::with_capacity(new.len());
     for (rel, contents) in &new {
         let target = dir.join(rel);
-        staged.push((stage(&target, contents)?, target));
+        staged.push((stage(&target, contents, false)?, target));
     }
 
     let new_files: BTreeSet<String> = new.keys().cloned().collect();
@@ -298,7 +298,7 @@ pub fn write_file_atomically(path: &Path, contents: &[u8]) -> CmdResult<()> {
     check_output_file(path)?;
     let parent = parent_dir(path);
     fs::create_dir_all(&parent).map_err(|e| io_failure(&parent, "cannot create directory", e))?;
-    stage(path, contents)?
+    stage(path, contents, true)?
         .persist(path)
         .map_err(|e| io_failure(path, "cannot rename into place", e.error))
 }
@@ -662,8 +662,10 @@ fn probe(dir: &Path) -> std::io::Result<()> {
         .map(drop)
 }
 
-/// Writes `contents` to a closed temporary sibling of `target`, ready to be renamed over it.
-fn stage(target: &Path, contents: &[u8]) -> CmdResult<tempfile::TempPath> {
+/// Writes `contents` to a closed temporary sibling of `target`, ready to be renamed over it;
+/// fsync'd if `sync`. The files of a directory output are not: a study writes ~1,400 files and
+/// an fsync costs milliseconds each; the rename still makes each of them appear whole.
+fn stage(target: &Path, contents: &[u8], sync: bool) -> CmdResult<tempfile::TempPath> {
     let parent = parent_dir(target);
     let mut builder = tempfile::Builder::new();
     builder.prefix(TMP_PREFIX);
@@ -683,7 +685,13 @@ fn stage(target: &Path, contents: &[u8]) -> CmdResult<tempfile::TempPath> {
         }
     }
     tmp.write_all(contents)
-        .and_then(|()| tmp.as_file().sync_all())
+        .and_then(|()| {
+            if sync {
+                tmp.as_file().sync_all()
+            } else {
+                Ok(())
+            }
+        })
         .map_err(|e| io_failure(target, "cannot write", e))?;
     // Closed now: a study writes thousands of files, more than a process may hold open.
     Ok(tmp.into_temp_path())

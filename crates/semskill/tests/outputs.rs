@@ -537,7 +537,11 @@ fn every_command_says_what_it_wrote_and_the_old_option_names_still_work() {
     let dir = tempfile::tempdir().unwrap();
     let run = learn(dir.path(), &example("demonstrations.jsonl"), "learned", &[]);
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
-    assert!(stdout(&run).contains("into learned:"), "{}", stdout(&run));
+    assert!(
+        stdout(&run).ends_with("\nwrote learned: domain.pddl, skills.drl, skills.json\n"),
+        "{}",
+        stdout(&run)
+    );
     let demos = example("demonstrations.jsonl");
     let run = semskill(
         dir.path(),

@@ -80,6 +80,11 @@ pub fn run(
         text.push_str(&line);
         text.push('\n');
     }
+    text.push_str(&format!(
+        "wrote {}: {}\n",
+        out.display(),
+        written.files.join(", ")
+    ));
     crate::fsutil::print(&text)?;
     Ok(Code::Success)
 }
