@@ -232,14 +232,15 @@ pub fn write_dir(
             removed.push(rel.clone());
         }
     }
-    let mut kept_dirs: BTreeSet<String> = all_dirs.intersection(&needed_dirs).cloned().collect();
-    // Reverse order: every directory after its subdirectories.
+    // Semskill's directories no file needs any more, each after its subdirectories (reverse
+    // order). One that is not empty holds something semskill did not write: it stays, and the
+    // manifest no longer claims it.
     for d in all_dirs.iter().rev().filter(|d| !needed_dirs.contains(*d)) {
-        if plain_entry(dir, d, true)? && fs::remove_dir(dir.join(d)).is_err() {
-            // Not empty: something semskill did not write is inside; it is no longer ours.
-            kept_dirs.remove(d);
+        if plain_entry(dir, d, true)? {
+            let _ = fs::remove_dir(dir.join(d));
         }
     }
+    let kept_dirs: BTreeSet<String> = all_dirs.intersection(&needed_dirs).cloned().collect();
     let last = Manifest::new(command, &new_files, &kept_dirs);
     if last != interim {
         write_file_atomically(&manifest_path, &last.to_bytes())?;

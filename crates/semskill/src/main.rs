@@ -312,11 +312,13 @@ mod tests {
             .iter()
             .filter(|(_, a)| ["out", "output", "plan_file"].contains(&a.get_id().as_str()))
             .collect();
-        assert_eq!(
-            outputs.len(),
-            6,
-            "learn, graph, problem, plan, program, study"
-        );
+        let commands: Vec<&str> = outputs.iter().map(|(path, _)| path.as_str()).collect();
+        for command in ["learn", "graph", "problem", "plan", "program", "study"] {
+            assert!(
+                commands.contains(&format!("semskill {command}").as_str()),
+                "{command} has an output option: {commands:?}"
+            );
+        }
         for (path, arg) in outputs {
             assert_eq!(
                 (arg.get_short(), arg.get_long()),
