@@ -7,6 +7,7 @@ mod filter;
 mod geometry;
 mod hysteresis;
 pub mod network;
+pub mod scene;
 mod synthetic;
 pub mod triplet;
 pub mod vocab;

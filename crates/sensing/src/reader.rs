@@ -125,6 +125,12 @@ impl<R: BufRead> RecordingReader<R> {
         &self.path
     }
 
+    /// Lines read so far: the number of the last line read, blank lines included (after the
+    /// iterator is exhausted, the length of the file in lines).
+    pub fn lines_read(&self) -> usize {
+        self.line
+    }
+
     /// After the iterator is exhausted without error: the line of a `start` that was never
     /// stopped. The skills completed before it are valid; the caller warns about this one.
     pub fn unterminated_skill(&self) -> Option<usize> {
