@@ -3,6 +3,11 @@
 //! One node per network node, labelled with its id, its class and the non-class unary predicates
 //! true of it; one arc per binary triplet, labelled with the predicate. Output is sorted (nodes
 //! by id, arcs by source, target, predicate), so the same snapshot always gives the same text.
+//!
+//! Towers are drawn upright, as in the cell: arcs run from a triplet's first node to its second
+//! and `dot` ranks top to bottom, so a cube stacked on another is above it and the gripper is
+//! above what it holds; the spots share the bottom rank (in id order, left to right) and the
+//! gripper the top one.
 //! Ids are always quoted and escaped: `"` and `\` are backslash-escaped, control characters
 //! become U+FFFD, so no id can end a string early or inject DOT.
 
@@ -14,7 +19,7 @@ use std::fmt::Write;
 pub fn to_dot(snapshot: &Snapshot) -> String {
     let mut out = String::new();
     out.push_str("digraph semantic_network {\n");
-    out.push_str("  graph [rankdir=BT, fontname=\"Helvetica\"];\n");
+    out.push_str("  graph [rankdir=TB, fontname=\"Helvetica\"];\n");
     out.push_str("  node [fontname=\"Helvetica\", fontsize=11];\n");
     out.push_str("  edge [fontname=\"Helvetica\", fontsize=10];\n");
 
@@ -52,6 +57,27 @@ pub fn to_dot(snapshot: &Snapshot) -> String {
             label,
             shape
         );
+    }
+
+    let ids_of = |kind: NodeKind| -> Vec<String> {
+        snapshot
+            .nodes
+            .iter()
+            .filter(|(_, node)| node.kind == kind)
+            .map(|(id, _)| format!("\"{}\"", escape(id)))
+            .collect()
+    };
+    let grippers = ids_of(NodeKind::Gripper);
+    if !grippers.is_empty() {
+        let _ = writeln!(out, "  {{ rank=source; {}; }}", grippers.join("; "));
+    }
+    let spots = ids_of(NodeKind::Spot);
+    if !spots.is_empty() {
+        let _ = writeln!(out, "  {{ rank=sink; {}; }}", spots.join("; "));
+    }
+    if spots.len() > 1 {
+        // Invisible arcs within the bottom rank keep the spots in id order, left to right.
+        let _ = writeln!(out, "  {} [style=invis];", spots.join(" -> "));
     }
 
     let mut arcs: Vec<&Triplet> = snapshot.triplets.iter().filter(|t| !t.is_unary()).collect();
@@ -128,13 +154,15 @@ mod tests {
     fn nodes_and_arcs_of_a_small_scene() {
         let dot = to_dot(&fig2_like());
         let expected = "digraph semantic_network {
-  graph [rankdir=BT, fontname=\"Helvetica\"];
+  graph [rankdir=TB, fontname=\"Helvetica\"];
   node [fontname=\"Helvetica\", fontsize=11];
   edge [fontname=\"Helvetica\", fontsize=10];
   \"g\" [label=\"g\\n(gripper)\\nis_gripper_empty\", shape=hexagon];
   \"red\" [label=\"red\\n(cube)\\nis_clear_from_top\", shape=box, style=rounded];
   \"spot_a\" [label=\"spot_a\\n(spot)\", shape=box, style=dashed];
   \"yellow\" [label=\"yellow\\n(cube)\", shape=box, style=rounded];
+  { rank=source; \"g\"; }
+  { rank=sink; \"spot_a\"; }
   \"red\" -> \"yellow\" [label=\"is_stacked_on\"];
   \"yellow\" -> \"spot_a\" [label=\"is_occupying_spot\"];
 }

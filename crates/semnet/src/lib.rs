@@ -8,6 +8,7 @@ mod geometry;
 mod hysteresis;
 pub mod network;
 pub mod scene;
+pub mod svg;
 mod synthetic;
 pub mod triplet;
 pub mod vocab;

@@ -40,17 +40,23 @@ enum Command {
         #[arg(long)]
         keep_non_atomic: bool,
     },
-    /// Print a snapshot of the semantic network as Graphviz DOT.
+    /// Print the semantic network at one frame as Graphviz DOT (towers upright), or as SVG.
     Graph {
+        /// A recording or a scene (semskill-demo v1).
         recording: PathBuf,
-        /// Frame index (0 = the first frame after the header).
-        #[arg(long)]
-        at: usize,
+        /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
+        /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
+        #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
+        at: sensing::FramePosition,
         #[arg(long)]
         config: Option<PathBuf>,
         /// Write to this file instead of stdout.
-        #[arg(short = 'o', long)]
-        output: Option<PathBuf>,
+        #[arg(short = 'o', long = "out", visible_alias = "output")]
+        out: Option<PathBuf>,
+        /// Draw an SVG picture (spots along the bottom, towers upright) instead of DOT: no
+        /// Graphviz needed.
+        #[arg(long)]
+        svg: bool,
     },
     /// Build a PDDL problem from two scenes (initial and goal arrangement).
     Problem {
@@ -125,6 +131,20 @@ enum Command {
         #[command(subcommand)]
         which: cmd::bench::BenchCommand,
     },
+    /// Cut a scene (the header and one frame) out of a recording: what the semantic network
+    /// believes at that frame, occluded objects included, ready for `problem` and `program`.
+    Scene {
+        recording: PathBuf,
+        /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
+        /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
+        #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
+        at: sensing::FramePosition,
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// The scene file to write (replaced atomically).
+        #[arg(short = 'o', long = "out", visible_alias = "output")]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -148,8 +168,9 @@ fn main() -> ExitCode {
             recording,
             at,
             config,
-            output,
-        } => cmd::graph::run(&recording, at, config.as_deref(), output.as_deref()),
+            out,
+            svg,
+        } => cmd::graph::run(&recording, at, config.as_deref(), out.as_deref(), svg),
         Command::Problem {
             init,
             goal,
@@ -196,6 +217,12 @@ fn main() -> ExitCode {
             Ok(Code::Success)
         }
         Command::Bench { which } => cmd::bench::run(which),
+        Command::Scene {
+            recording,
+            at,
+            config,
+            out,
+        } => cmd::scene::run(&recording, at, config.as_deref(), &out),
     };
     match result {
         Ok(code) => ExitCode::from(code as u8),

@@ -100,7 +100,8 @@ mod tests {
     use super::*;
     use std::io::Cursor;
 
-    const HEADER: &str = r#"{"format":"semskill-demo","version":1,"gripper":{"id":"g"},"spots":[],"classes":{}}"#;
+    const HEADER: &str =
+        r#"{"format":"semskill-demo","version":1,"gripper":{"id":"g"},"spots":[],"classes":{}}"#;
 
     fn recording(times: &[f64], trailing_blank: bool) -> String {
         let mut text = format!("{HEADER}\n");
@@ -189,7 +190,7 @@ mod tests {
     fn a_bad_frame_before_the_selected_one_is_an_error() {
         let mut text = recording(&[0.0], false);
         text.push_str("{\"t\": }\n");
-        text.push_str(&recording(&[1.0], false).lines().nth(1).unwrap().to_string());
+        text.push_str(recording(&[1.0], false).lines().nth(1).unwrap());
         let mut reader = RecordingReader::from_reader("r.jsonl", Cursor::new(text)).unwrap();
         let error = reader.seek(FramePosition::Index(2), |_| {}).unwrap_err();
         assert_eq!(error.line(), Some(3));

@@ -1,38 +1,29 @@
-//! `semskill graph`: the semantic network at one frame of a recording, as Graphviz DOT.
+//! `semskill graph`: the semantic network at one frame of a recording, as Graphviz DOT or SVG.
 
 use crate::config;
-use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
+use crate::exit::{CmdResult, Code, OrBadInput};
 use crate::fsutil::write_file_atomically;
+use sensing::FramePosition;
 use std::path::Path;
 
 pub fn run(
     recording: &Path,
-    at: usize,
+    at: FramePosition,
     config_path: Option<&Path>,
-    output: Option<&Path>,
+    out: Option<&Path>,
+    svg: bool,
 ) -> CmdResult {
     let config = config::load(config_path).or_bad_input()?;
-    let mut reader = sensing::RecordingReader::open(recording).or_bad_input()?;
-    let mut network = semnet::SemanticNetwork::new(reader.header(), &config.network);
-    let mut seen = 0;
-    for item in reader.by_ref() {
-        let frame = item.or_bad_input()?.frame;
-        network.update(&frame);
-        seen += 1;
-        if seen > at {
-            break;
-        }
-    }
-    if seen <= at {
-        return Err(bad_input(format!(
-            "{}: --at {at}: the recording has only {seen} frame(s) (frames count from 0)",
-            recording.display()
-        )));
-    }
-    let dot = semnet::dot::to_dot(&network.snapshot());
-    match output {
-        Some(path) => write_file_atomically(path, dot.as_bytes())?,
-        None => print!("{dot}"),
+    let cut = super::scene::network_at(recording, at, &config)?;
+    let snapshot = cut.network.snapshot();
+    let text = if svg {
+        semnet::svg::to_svg(&snapshot)
+    } else {
+        semnet::dot::to_dot(&snapshot)
+    };
+    match out {
+        Some(path) => write_file_atomically(path, text.as_bytes())?,
+        None => print!("{text}"),
     }
     Ok(Code::Success)
 }

@@ -1,0 +1,613 @@
+//! An SVG picture of a network snapshot drawn like the cell, without Graphviz.
+//!
+//! A tabletop network is small and structured, so a layout of its own reads better than a
+//! general graph layout: the spots stand side by side on a table line at the bottom (in id
+//! order), each tower rises upright over the spot it occupies (a cube above the one it is
+//! stacked on), objects on no spot stand beside them, and the gripper hangs above everything
+//! with what it holds just below it. Every binary triplet is an arrow from its first node to
+//! its second, labelled with the predicate; node labels are the id, the class and the
+//! non-class unary predicates, as in the DOT export. The layout is computed from the
+//! snapshot's sorted maps and printed with fixed decimals: the same snapshot always gives the
+//! same bytes. Text is XML-escaped; control characters become U+FFFD.
+
+use crate::network::{IS_HOLDING, IS_OCCUPYING_SPOT, IS_STACKED_ON};
+use crate::triplet::{NodeKind, Snapshot, Triplet};
+use crate::vocab::class_predicate;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+const MARGIN: f64 = 20.0;
+const GAP_X: f64 = 44.0;
+/// Room between rows for an arrow and its label.
+const GAP_Y: f64 = 40.0;
+const LINE_HEIGHT: f64 = 15.0;
+const PADDING: f64 = 8.0;
+/// A generous average glyph width of 12 px Helvetica: labels never overflow their box.
+const CHAR_WIDTH: f64 = 7.0;
+const MIN_NODE_WIDTH: f64 = 110.0;
+
+/// What an object rests on, for the layout (the first by id when several are true).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Support<'a> {
+    Spot(&'a str),
+    Object(&'a str),
+    Gripper(&'a str),
+    Nothing,
+}
+
+/// A laid-out node: centre and label lines.
+struct Placed<'a> {
+    kind: NodeKind,
+    id: &'a str,
+    x: f64,
+    y: f64,
+    lines: Vec<String>,
+}
+
+/// The snapshot as a standalone SVG document.
+pub fn to_svg(snapshot: &Snapshot) -> String {
+    let labels = labels(snapshot);
+    let max_lines = labels.values().map(Vec::len).max().unwrap_or(1);
+    let max_chars = labels
+        .values()
+        .flatten()
+        .map(|l| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    let node_w = (max_chars as f64 * CHAR_WIDTH + 2.0 * PADDING)
+        .max(MIN_NODE_WIDTH)
+        .ceil();
+    let node_h = max_lines as f64 * LINE_HEIGHT + 2.0 * PADDING;
+
+    let (cells, top_level, columns) = layout(snapshot);
+    let width = 2.0 * MARGIN + columns.max(1) as f64 * (node_w + GAP_X) - GAP_X;
+    let height = 2.0 * MARGIN + (top_level + 1) as f64 * (node_h + GAP_Y) - GAP_Y;
+    let centre_x = |column: f64| MARGIN + column * (node_w + GAP_X) + node_w / 2.0;
+    let centre_y =
+        |level: usize| MARGIN + (top_level - level) as f64 * (node_h + GAP_Y) + node_h / 2.0;
+
+    let mut placed: BTreeMap<&str, Placed> = BTreeMap::new();
+    for (id, (column, level)) in &cells {
+        let node = &snapshot.nodes[*id];
+        placed.insert(
+            id,
+            Placed {
+                kind: node.kind,
+                id,
+                x: centre_x(*column),
+                y: centre_y(*level),
+                lines: labels[*id].clone(),
+            },
+        );
+    }
+
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" \
+         font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">",
+        w = num(width),
+        h = num(height)
+    );
+    out.push_str("<title>semantic network</title>\n");
+    out.push_str(
+        "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" \
+         markerWidth=\"8\" markerHeight=\"8\" orient=\"auto-start-reverse\">\
+         <path d=\"M0,0 L10,5 L0,10 z\" fill=\"#333333\"/></marker></defs>\n",
+    );
+    out.push_str("<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n");
+    // The table under the spots.
+    if placed.values().any(|p| p.kind == NodeKind::Spot) {
+        let y = centre_y(0) + node_h / 2.0 + 6.0;
+        let _ = writeln!(
+            out,
+            "<line class=\"table\" x1=\"{}\" y1=\"{y}\" x2=\"{}\" y2=\"{y}\" stroke=\"#8c7a5b\" stroke-width=\"3\"/>",
+            num(MARGIN / 2.0),
+            num(width - MARGIN / 2.0),
+            y = num(y)
+        );
+    }
+    for p in placed.values() {
+        draw_node(&mut out, p, node_w, node_h);
+    }
+    let mut arcs: Vec<&Triplet> = snapshot.triplets.iter().filter(|t| !t.is_unary()).collect();
+    arcs.sort_by(|a, b| (&a.from, &a.to, &a.predicate).cmp(&(&b.from, &b.to, &b.predicate)));
+    // Arcs between the same two nodes share a line; their labels are stacked.
+    let mut between: BTreeMap<(&str, &str), usize> = BTreeMap::new();
+    for t in arcs {
+        let (Some(from), Some(to)) = (placed.get(t.from.as_str()), placed.get(t.to.as_str()))
+        else {
+            continue;
+        };
+        let pair = if t.from <= t.to {
+            (t.from.as_str(), t.to.as_str())
+        } else {
+            (t.to.as_str(), t.from.as_str())
+        };
+        let nth = between.entry(pair).or_insert(0);
+        draw_arc(&mut out, t, from, to, node_w, node_h, *nth);
+        *nth += 1;
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
+/// Label lines of every node: id, `(class)`, then the non-class unary predicates true of it.
+fn labels(snapshot: &Snapshot) -> BTreeMap<&str, Vec<String>> {
+    let mut labels = BTreeMap::new();
+    for (id, node) in &snapshot.nodes {
+        let kind_class = match node.kind {
+            NodeKind::Gripper => "gripper",
+            NodeKind::Spot => "spot",
+            NodeKind::Object => "object",
+            NodeKind::World => "world",
+        };
+        let class_predicates = [class_predicate(kind_class), class_predicate(&node.class)];
+        let mut lines = vec![id.clone(), format!("({})", node.class)];
+        for t in snapshot
+            .triplets
+            .iter()
+            .filter(|t| t.is_unary() && &t.from == id)
+        {
+            if !class_predicates.contains(&t.predicate) {
+                lines.push(t.predicate.clone());
+            }
+        }
+        labels.insert(id.as_str(), lines);
+    }
+    labels
+}
+
+/// Column (centre, in node widths) and level (0 = the spots' row) of every node, the top
+/// level and the number of columns.
+fn layout(snapshot: &Snapshot) -> (BTreeMap<&str, (f64, usize)>, usize, usize) {
+    let kind = |id: &str| snapshot.nodes.get(id).map(|n| n.kind);
+    let objects: Vec<&str> = ids(snapshot, NodeKind::Object);
+    let held: BTreeMap<&str, &str> = snapshot
+        .triplets
+        .iter()
+        .filter(|t| {
+            t.predicate == IS_HOLDING
+                && !t.is_unary()
+                && kind(&t.from) == Some(NodeKind::Gripper)
+                && kind(&t.to) == Some(NodeKind::Object)
+        })
+        .map(|t| (t.to.as_str(), t.from.as_str()))
+        .collect();
+    let mut support: BTreeMap<&str, Support> = BTreeMap::new();
+    for &object in &objects {
+        let first = |predicate: &str, of: NodeKind| {
+            snapshot
+                .triplets
+                .iter()
+                .filter(|t| t.predicate == predicate && t.from == object && !t.is_unary())
+                .map(|t| t.to.as_str())
+                .find(|to| kind(to) == Some(of))
+        };
+        let s = if let Some(gripper) = held.get(object) {
+            Support::Gripper(gripper)
+        } else if let Some(lower) =
+            first(IS_STACKED_ON, NodeKind::Object).filter(|lower| !held.contains_key(lower))
+        {
+            Support::Object(lower)
+        } else if let Some(spot) = first(IS_OCCUPYING_SPOT, NodeKind::Spot) {
+            Support::Spot(spot)
+        } else {
+            Support::Nothing
+        };
+        support.insert(object, s);
+    }
+
+    let mut children: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for (&object, s) in &support {
+        if let Support::Object(parent) | Support::Spot(parent) | Support::Gripper(parent) = *s {
+            children.entry(parent).or_default().push(object);
+        }
+    }
+    // Roots in drawing order: spots, objects on no spot, other nodes; then grippers, rightmost.
+    let mut standing: Vec<&str> = ids(snapshot, NodeKind::Spot);
+    standing.extend(
+        objects
+            .iter()
+            .copied()
+            .filter(|o| support[o] == Support::Nothing),
+    );
+    standing.extend(ids(snapshot, NodeKind::World));
+
+    // Objects on no spot stand beside the spots, on the table (the row above the spots).
+    let table_level = usize::from(standing.iter().any(|id| kind(id) == Some(NodeKind::Spot)));
+    let mut cells: BTreeMap<&str, (f64, usize)> = BTreeMap::new();
+    let mut next_column = 0usize;
+    let mut top = 0usize;
+    let mut pending: Vec<&str> = standing;
+    loop {
+        for root in std::mem::take(&mut pending) {
+            let level = if kind(root) == Some(NodeKind::Object) {
+                table_level
+            } else {
+                0
+            };
+            let width = place_tower(root, level, next_column, &children, &mut cells, &mut top);
+            next_column += width;
+        }
+        // Objects whose supports form a cycle (measurements may, the predicates never do) were
+        // reached from no root: the first of each cycle stands on its own.
+        match objects
+            .iter()
+            .find(|o| !cells.contains_key(*o) && !held.contains_key(*o))
+        {
+            Some(first) => pending.push(first),
+            None => break,
+        }
+    }
+
+    // The grippers hang above the highest tower, each over what it holds.
+    let grippers = ids(snapshot, NodeKind::Gripper);
+    let holding_any = grippers.iter().any(|g| children.contains_key(g));
+    let above = if cells.is_empty() { 0 } else { top + 1 };
+    let gripper_level = above + usize::from(holding_any);
+    for gripper in grippers {
+        let held_objects = children.get(gripper).cloned().unwrap_or_default();
+        let width = held_objects.len().max(1);
+        for (i, object) in held_objects.iter().enumerate() {
+            cells.insert(object, ((next_column + i) as f64, gripper_level - 1));
+        }
+        let centre = next_column as f64 + (width as f64 - 1.0) / 2.0;
+        cells.insert(gripper, (centre, gripper_level));
+        next_column += width;
+    }
+    let top = cells.values().map(|(_, level)| *level).max().unwrap_or(0);
+    (cells, top, next_column)
+}
+
+/// Places `root` and everything resting on it from `column` on; returns the columns it takes.
+fn place_tower<'a>(
+    root: &'a str,
+    level: usize,
+    column: usize,
+    children: &BTreeMap<&'a str, Vec<&'a str>>,
+    cells: &mut BTreeMap<&'a str, (f64, usize)>,
+    top: &mut usize,
+) -> usize {
+    if cells.contains_key(root) {
+        return 0;
+    }
+    // Claimed before the children, so a support cycle cannot recurse forever.
+    cells.insert(root, (column as f64, level));
+    *top = (*top).max(level);
+    let mut width = 0;
+    for child in children.get(root).map(Vec::as_slice).unwrap_or(&[]) {
+        width += place_tower(child, level + 1, column + width, children, cells, top);
+    }
+    let width = width.max(1);
+    cells.insert(root, (column as f64 + (width as f64 - 1.0) / 2.0, level));
+    width
+}
+
+fn ids(snapshot: &Snapshot, kind: NodeKind) -> Vec<&str> {
+    snapshot
+        .nodes
+        .iter()
+        .filter(|(_, n)| n.kind == kind)
+        .map(|(id, _)| id.as_str())
+        .collect()
+}
+
+fn draw_node(out: &mut String, p: &Placed, w: f64, h: f64) {
+    let (left, top) = (p.x - w / 2.0, p.y - h / 2.0);
+    let (class, shape) = match p.kind {
+        NodeKind::Gripper => {
+            let d = 14.0;
+            let points = [
+                (left, p.y),
+                (left + d, top),
+                (left + w - d, top),
+                (left + w, p.y),
+                (left + w - d, top + h),
+                (left + d, top + h),
+            ]
+            .iter()
+            .map(|(x, y)| format!("{},{}", num(*x), num(*y)))
+            .collect::<Vec<_>>()
+            .join(" ");
+            (
+                "gripper",
+                format!("<polygon points=\"{points}\" fill=\"#e8eef7\" stroke=\"#3b5b8c\" stroke-width=\"1.5\"/>"),
+            )
+        }
+        NodeKind::Spot => (
+            "spot",
+            format!(
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"#f4f1ea\" stroke=\"#8c7a5b\" stroke-dasharray=\"5,3\"/>",
+                num(left),
+                num(top),
+                num(w),
+                num(h)
+            ),
+        ),
+        NodeKind::Object => (
+            "object",
+            format!(
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" rx=\"6\" fill=\"{}\" stroke=\"#333333\" stroke-width=\"1.5\"/>",
+                num(left),
+                num(top),
+                num(w),
+                num(h),
+                tint(p.id)
+            ),
+        ),
+        NodeKind::World => (
+            "world",
+            format!(
+                "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" rx=\"{}\" fill=\"#ffffff\" stroke=\"#333333\" stroke-width=\"3\"/>",
+                num(left),
+                num(top),
+                num(w),
+                num(h),
+                num(h / 2.0)
+            ),
+        ),
+    };
+    let id = escape(p.id);
+    let _ = write!(
+        out,
+        "<g class=\"node {class}\" data-id=\"{id}\"><title>{id}</title>{shape}<text text-anchor=\"middle\">"
+    );
+    let first_y = p.y - (p.lines.len() as f64 - 1.0) * LINE_HEIGHT / 2.0 + 4.0;
+    for (i, line) in p.lines.iter().enumerate() {
+        let weight = if i == 0 { " font-weight=\"bold\"" } else { "" };
+        let _ = write!(
+            out,
+            "<tspan x=\"{}\" y=\"{}\"{weight}>{}</tspan>",
+            num(p.x),
+            num(first_y + i as f64 * LINE_HEIGHT),
+            escape(line)
+        );
+    }
+    out.push_str("</text></g>\n");
+}
+
+fn draw_arc(out: &mut String, t: &Triplet, from: &Placed, to: &Placed, w: f64, h: f64, nth: usize) {
+    let (dx, dy) = (to.x - from.x, to.y - from.y);
+    // From the border of one box to the border of the other, along the line between centres.
+    let clip = |sign: f64| -> (f64, f64) {
+        let sx = if dx == 0.0 {
+            f64::INFINITY
+        } else {
+            (w / 2.0) / dx.abs()
+        };
+        let sy = if dy == 0.0 {
+            f64::INFINITY
+        } else {
+            (h / 2.0) / dy.abs()
+        };
+        let s = sx.min(sy).min(0.5);
+        (sign * s * dx, sign * s * dy)
+    };
+    let (ox, oy) = clip(1.0);
+    let (x1, y1) = (from.x + ox, from.y + oy);
+    let (x2, y2) = (to.x - ox, to.y - oy);
+    let (mx, my) = ((x1 + x2) / 2.0, (y1 + y2) / 2.0 + nth as f64 * LINE_HEIGHT);
+    let (from_id, to_id, predicate) = (escape(&t.from), escape(&t.to), escape(&t.predicate));
+    let _ = writeln!(
+        out,
+        "<g class=\"edge\" data-from=\"{from_id}\" data-to=\"{to_id}\" data-predicate=\"{predicate}\">\
+         <title>{predicate}({from_id}, {to_id})</title>\
+         <line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#333333\" stroke-width=\"1.5\" marker-end=\"url(#arrow)\"/>\
+         <text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#333333\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\">{predicate}</text></g>",
+        num(x1),
+        num(y1),
+        num(x2),
+        num(y2),
+        num(mx + 6.0),
+        num(my + 4.0)
+    );
+}
+
+/// A light fill for objects whose id names a colour (`cube_red`), grey otherwise.
+fn tint(id: &str) -> &'static str {
+    let id = id.to_ascii_lowercase();
+    for (colour, fill) in [
+        ("red", "#f6c6c6"),
+        ("green", "#c9ebc4"),
+        ("blue", "#c7d8f5"),
+        ("yellow", "#fbf0a6"),
+        ("orange", "#fbd8b0"),
+        ("purple", "#e0cdf0"),
+        ("black", "#bdbdbd"),
+        ("white", "#ffffff"),
+    ] {
+        if id.contains(colour) {
+            return fill;
+        }
+    }
+    "#eeeeee"
+}
+
+/// A coordinate with at most one decimal, `-0` written as `0`: stable text for equal layouts.
+fn num(x: f64) -> String {
+    let rounded = (x * 10.0).round() / 10.0 + 0.0;
+    if rounded.fract() == 0.0 {
+        format!("{rounded:.0}")
+    } else {
+        format!("{rounded:.1}")
+    }
+}
+
+/// Text safe inside XML character data and double-quoted attributes.
+fn escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            // Not characters of XML 1.0 (or, for tab and newlines, not kept in attributes).
+            c if c.is_control() || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::triplet::NodeInfo;
+    use geom::Pose;
+
+    fn node(kind: NodeKind, class: &str) -> NodeInfo {
+        NodeInfo {
+            kind,
+            class: class.to_string(),
+            world_from_node: Pose::identity(),
+        }
+    }
+
+    /// spot_a ← yellow ← red (a tower of two), spot_b empty, green held.
+    fn cell() -> Snapshot {
+        let mut s = Snapshot::default();
+        s.nodes
+            .insert("gripper".into(), node(NodeKind::Gripper, "gripper"));
+        for spot in ["spot_a", "spot_b"] {
+            s.nodes.insert(spot.into(), node(NodeKind::Spot, "spot"));
+        }
+        for cube in ["cube_yellow", "cube_red", "cube_green"] {
+            s.nodes.insert(cube.into(), node(NodeKind::Object, "cube"));
+        }
+        for t in [
+            Triplet::unary("is_a_gripper", "gripper"),
+            Triplet::unary("is_a_spot", "spot_a"),
+            Triplet::unary("is_a_spot", "spot_b"),
+            Triplet::unary("is_spot_empty", "spot_b"),
+            Triplet::unary("is_a_cube", "cube_red"),
+            Triplet::unary("is_clear_from_top", "cube_red"),
+            Triplet::binary("is_occupying_spot", "cube_yellow", "spot_a"),
+            Triplet::binary("is_stacked_on", "cube_red", "cube_yellow"),
+            Triplet::binary("is_holding", "gripper", "cube_green"),
+        ] {
+            s.triplets.insert(t);
+        }
+        s
+    }
+
+    #[test]
+    fn towers_stand_on_their_spots_and_the_gripper_holds_from_above() {
+        let snapshot = cell();
+        let (cells, top, columns) = layout(&snapshot);
+        assert_eq!(cells["spot_a"], (0.0, 0));
+        assert_eq!(cells["cube_yellow"], (0.0, 1));
+        assert_eq!(cells["cube_red"], (0.0, 2));
+        assert_eq!(cells["spot_b"], (1.0, 0));
+        // Above the highest tower (level 2): the held cube, then the gripper over it.
+        assert_eq!(cells["cube_green"], (2.0, 3));
+        assert_eq!(cells["gripper"], (2.0, 4));
+        assert_eq!((top, columns), (4, 3));
+    }
+
+    #[test]
+    fn two_cubes_on_one_spot_share_it_and_a_free_gripper_is_on_top() {
+        let mut s = Snapshot::default();
+        s.nodes
+            .insert("g".into(), node(NodeKind::Gripper, "gripper"));
+        s.nodes.insert("spot".into(), node(NodeKind::Spot, "spot"));
+        for cube in ["a", "b", "loose"] {
+            s.nodes.insert(cube.into(), node(NodeKind::Object, "cube"));
+        }
+        s.triplets
+            .insert(Triplet::binary("is_occupying_spot", "a", "spot"));
+        s.triplets
+            .insert(Triplet::binary("is_occupying_spot", "b", "spot"));
+        let (cells, top, columns) = layout(&s);
+        assert_eq!(cells["spot"], (0.5, 0));
+        assert_eq!(cells["a"], (0.0, 1));
+        assert_eq!(cells["b"], (1.0, 1));
+        assert_eq!(cells["loose"], (2.0, 1));
+        assert_eq!(cells["g"], (3.0, 2));
+        assert_eq!((top, columns), (2, 4));
+    }
+
+    #[test]
+    fn a_support_cycle_is_still_drawn_once_per_node() {
+        let mut s = Snapshot::default();
+        for cube in ["a", "b"] {
+            s.nodes.insert(cube.into(), node(NodeKind::Object, "cube"));
+        }
+        s.triplets
+            .insert(Triplet::binary("is_stacked_on", "a", "b"));
+        s.triplets
+            .insert(Triplet::binary("is_stacked_on", "b", "a"));
+        let (cells, _, _) = layout(&s);
+        // No spots: the first of the cycle stands on the bottom row, the other on it.
+        assert_eq!(cells["a"], (0.0, 0));
+        assert_eq!(cells["b"], (0.0, 1));
+        let svg = to_svg(&s);
+        assert_eq!(svg.matches("class=\"edge\"").count(), 2, "{svg}");
+    }
+
+    #[test]
+    fn every_node_and_arc_is_drawn_with_its_label() {
+        let svg = to_svg(&cell());
+        assert!(svg.starts_with("<svg xmlns=\"http://www.w3.org/2000/svg\""));
+        assert!(svg.ends_with("</svg>\n"));
+        for id in [
+            "gripper",
+            "spot_a",
+            "spot_b",
+            "cube_yellow",
+            "cube_red",
+            "cube_green",
+        ] {
+            assert!(svg.contains(&format!("data-id=\"{id}\"")), "{id}");
+        }
+        assert!(svg.contains(
+            "data-from=\"cube_red\" data-to=\"cube_yellow\" data-predicate=\"is_stacked_on\""
+        ));
+        assert_eq!(svg.matches("class=\"edge\"").count(), 3);
+        // Unary predicates label their node; class predicates do not.
+        assert!(svg.contains(">is_clear_from_top</tspan>"));
+        assert!(!svg.contains(">is_a_cube<"));
+        assert_eq!(svg, to_svg(&cell()), "deterministic");
+    }
+
+    #[test]
+    fn hostile_ids_are_escaped() {
+        let mut s = Snapshot::default();
+        let id = "<a href=\"x\">&'\u{1}";
+        s.nodes.insert(id.into(), node(NodeKind::Object, "cu<be"));
+        let svg = to_svg(&s);
+        assert!(
+            svg.contains("data-id=\"&lt;a href=&quot;x&quot;&gt;&amp;&apos;\u{FFFD}\""),
+            "{svg}"
+        );
+        assert!(svg.contains("(cu&lt;be)"), "{svg}");
+        assert!(!svg.contains("<a "), "{svg}");
+    }
+
+    proptest::proptest! {
+        /// Any ids and classes give well-formed XML that names every node and arc.
+        #[test]
+        fn any_ids_give_valid_svg(a in proptest::prelude::any::<String>(), b in proptest::prelude::any::<String>(), class in proptest::prelude::any::<String>()) {
+            proptest::prop_assume!(a != b);
+            let mut s = Snapshot::default();
+            s.nodes.insert(a.clone(), node(NodeKind::Object, &class));
+            s.nodes.insert(b.clone(), node(NodeKind::Spot, "spot"));
+            s.triplets.insert(Triplet::binary("is_occupying_spot", &a, &b));
+            let svg = to_svg(&s);
+            let doc = roxmltree::Document::parse(&svg).map_err(|e| proptest::test_runner::TestCaseError::fail(format!("{e}: {svg}")))?;
+            let nodes = doc.descendants().filter(|n| n.attribute("data-id").is_some()).count();
+            let edges = doc.descendants().filter(|n| n.attribute("data-predicate").is_some()).count();
+            proptest::prop_assert_eq!((nodes, edges), (2, 1));
+        }
+    }
+
+    #[test]
+    fn numbers_are_stable() {
+        assert_eq!(num(12.0), "12");
+        assert_eq!(num(12.25), "12.3");
+        assert_eq!(num(-0.01), "0");
+        assert_eq!(num(3.04), "3");
+    }
+}
