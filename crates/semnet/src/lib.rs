@@ -7,6 +7,8 @@ mod filter;
 mod geometry;
 mod hysteresis;
 pub mod network;
+pub mod scene;
+pub mod svg;
 mod synthetic;
 pub mod triplet;
 pub mod vocab;

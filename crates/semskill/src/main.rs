@@ -46,24 +46,29 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
-    /// Print a snapshot of the semantic network as Graphviz DOT.
+    /// Print the semantic network at one frame as Graphviz DOT (towers upright), or as SVG.
     Graph {
-        /// Recording in the semskill-demo v1 format (JSON Lines).
+        /// A recording or a scene (semskill-demo v1).
         recording: PathBuf,
-        /// Frame index (0 = the first frame after the header).
-        #[arg(long)]
-        at: usize,
+        /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
+        /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
+        #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
+        at: sensing::FramePosition,
         /// Configuration file (TOML) overriding the embedded defaults.
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Write the DOT to this file instead of stdout (replaced atomically).
+        /// Write the drawing to this file instead of stdout (replaced atomically).
         #[arg(
             short = 'o',
             long = "out",
             visible_alias = "output",
             value_name = "FILE"
         )]
-        output: Option<PathBuf>,
+        out: Option<PathBuf>,
+        /// Draw an SVG picture (spots along the bottom, towers upright) instead of DOT: no
+        /// Graphviz needed.
+        #[arg(long)]
+        svg: bool,
     },
     /// Build a PDDL problem from two scenes (initial and goal arrangement).
     Problem {
@@ -176,6 +181,27 @@ enum Command {
         #[command(subcommand)]
         which: cmd::bench::BenchCommand,
     },
+    /// Cut a scene (the header and one frame) out of a recording: what the semantic network
+    /// believes at that frame, occluded objects included, ready for `problem` and `program`.
+    Scene {
+        /// A recording (semskill-demo v1) to cut the scene from.
+        recording: PathBuf,
+        /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
+        /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
+        #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
+        at: sensing::FramePosition,
+        /// Configuration file (TOML) overriding the embedded defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// The scene file to write (replaced atomically).
+        #[arg(
+            short = 'o',
+            long = "out",
+            visible_alias = "output",
+            value_name = "FILE"
+        )]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -202,8 +228,9 @@ fn main() -> ExitCode {
             recording,
             at,
             config,
-            output,
-        } => cmd::graph::run(&recording, at, config.as_deref(), output.as_deref()),
+            out,
+            svg,
+        } => cmd::graph::run(&recording, at, config.as_deref(), out.as_deref(), svg),
         Command::Problem {
             init,
             goal,
@@ -256,6 +283,12 @@ fn main() -> ExitCode {
         Command::Config => fsutil::print(config::DEFAULT_TOML).map(|()| Code::Success),
         #[cfg(unix)]
         Command::Bench { which } => cmd::bench::run(which),
+        Command::Scene {
+            recording,
+            at,
+            config,
+            out,
+        } => cmd::scene::run(&recording, at, config.as_deref(), &out),
     };
     match result {
         Ok(code) => ExitCode::from(code as u8),
