@@ -33,6 +33,34 @@ pub enum Error {
         context: String,
         error: robotcode::Error,
     },
+    /// A plan step whose precondition does not hold where the plan reaches it (its
+    /// arguments have the wrong types, or an atom it needs is not true in the scene after
+    /// the steps before it).
+    #[error("step {step} (line {line}) {action}: {reason}")]
+    PlanNotExecutable {
+        /// 1-based.
+        step: usize,
+        line: usize,
+        /// The step as written: `(stack gripper cube_yellow cube_red)`.
+        action: String,
+        reason: String,
+    },
+    /// Every step applies but the goal does not hold after the last one.
+    #[error("after the last step: {reason}")]
+    GoalNotReached { reason: String },
+    /// A plan that does not fit the task at all (unknown action or object, wrong arity).
+    #[error("{0}")]
+    PlanMismatch(planner::validate::ValidateError),
+    /// A robot configuration (recorded in skills.json, or given) that cannot be used.
+    #[error("{field}: {message}")]
+    RobotConfig { field: String, message: String },
+    /// A configuration file that sets robot-side fields otherwise than the skills record.
+    #[error(
+        "{}; the robot code must drive what the skills were taught with \
+         (--override-config uses the --config values)",
+        .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; ")
+    )]
+    ConfigContradictsRecord(Vec<crate::robot_config::Difference>),
     /// Anything else, with its context.
     #[error("{0}")]
     Other(String),

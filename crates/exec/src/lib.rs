@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod program;
+pub mod robot_config;
 
 pub use error::Error;
 pub use program::{bind_plan, bind_plan_predicting, skill_program, skill_programs};

@@ -1,11 +1,16 @@
-//! Learned skills as robot programs, and plans bound to the world poses of perceived nodes.
+//! Learned skills as robot programs, plans checked against a scene and bound to the world
+//! poses of perceived nodes, and what a task program's header says it was made from.
 
 use crate::error::Error;
 use planner::plan::Plan;
+use planner::validate::Validation;
+use robotcode::drl::{HeaderInput, TaskHeader};
 use robotcode::{ProgramFrame, ProgramWaypoint, SkillProgram, TaskCall};
-use semnet::Snapshot;
+use semnet::{Snapshot, Vocabulary};
+use sha2::{Digest, Sha256};
 use skill::{Library, Skill};
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 
 /// The robot-program IR of one learned skill: same name, parameters in the PDDL order, the
 /// chosen frame as a parameter index (or world), the waypoints in that frame.
@@ -158,4 +163,385 @@ fn bind_with(
             })
         })
         .collect()
+}
+
+/// The domain name of the task a plan is checked on (names do not take part in the check).
+const CHECK_DOMAIN: &str = "semskill";
+
+/// What a plan must do from its scene before it becomes a program.
+#[derive(Debug, Clone, Copy)]
+pub enum PlanCheck<'a> {
+    /// Every step applies: its precondition holds in the scene as the steps before it leave it.
+    Executable,
+    /// Executable, and the goal of this scene (its `goal_predicates` triplets) holds after
+    /// the last step.
+    Reaches {
+        goal: &'a Snapshot,
+        goal_predicates: &'a [String],
+    },
+}
+
+impl PlanCheck<'_> {
+    /// For a program's header: what the plan was checked for.
+    pub fn describe(&self, goal_name: &str) -> String {
+        match self {
+            PlanCheck::Executable => {
+                "checked from the scene: every precondition holds, step by step".to_string()
+            }
+            PlanCheck::Reaches { .. } => format!(
+                "checked from the scene: every precondition holds, step by step, and the goal \
+                 of {goal_name} holds after the last step"
+            ),
+        }
+    }
+}
+
+/// Checks `plan` against `scene` with the plan validator (`planner::validate`, as `semskill
+/// validate` does) before it becomes robot code: a plan made for another arrangement, or with
+/// a step left out, would otherwise move the arm to the wrong cube.
+///
+/// The task is the one `semskill learn` and `semskill problem` make: the library's domain
+/// ([`skill::domain_from_library`]) and the problem of the scene grounded through the network
+/// ([`skill::problem_from_snapshots`]; its goal from `check`, none for
+/// [`PlanCheck::Executable`]). Returns the plan's cost; a step whose precondition fails is
+/// [`Error::PlanNotExecutable`] naming the step, its line, the step as written and the atom.
+pub fn check_plan(
+    plan: &Plan,
+    library: &Library,
+    vocabulary: &Vocabulary,
+    scene: &Snapshot,
+    check: PlanCheck<'_>,
+) -> Result<usize, Error> {
+    let domain = skill::domain_from_library(library, vocabulary, CHECK_DOMAIN)?;
+    let (goal, goal_predicates): (&Snapshot, &[String]) = match check {
+        // No goal predicate: the problem's goal is empty, only the steps are checked.
+        PlanCheck::Executable => (scene, &[]),
+        PlanCheck::Reaches {
+            goal,
+            goal_predicates,
+        } => (goal, goal_predicates),
+    };
+    let problem = skill::problem_from_snapshots(
+        scene,
+        goal,
+        goal_predicates,
+        &domain,
+        vocabulary,
+        "program_check",
+    )?;
+    match planner::validate::validate(&domain, &problem, plan).map_err(Error::PlanMismatch)? {
+        Validation::Valid { cost } => Ok(cost),
+        Validation::Invalid {
+            line: 0, reason, ..
+        } => Err(Error::GoalNotReached { reason }),
+        Validation::Invalid { step, line, reason } => Err(Error::PlanNotExecutable {
+            step,
+            line,
+            action: plan
+                .steps
+                .get(step.wrapping_sub(1))
+                .map(step_text)
+                .unwrap_or_default(),
+            reason,
+        }),
+    }
+}
+
+/// A plan step as written in a plan file: `(stack gripper cube_yellow cube_red)`.
+pub fn step_text(step: &planner::plan::PlanStep) -> String {
+    let mut text = format!("({}", step.action);
+    for arg in &step.args {
+        let _ = write!(text, " {arg}");
+    }
+    text.push(')');
+    text
+}
+
+/// SHA-256 of `bytes`, lower-case hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .fold(String::new(), |mut s, b| {
+            let _ = write!(s, "{b:02x}");
+            s
+        })
+}
+
+/// One input of a task program: what it is, its file name and its bytes.
+pub struct Input<'a> {
+    pub role: &'a str,
+    pub file: &'a str,
+    pub bytes: &'a [u8],
+}
+
+/// The header of a task program (see [`robotcode::drl::TaskHeader`]): the plan's steps, what
+/// it was checked for, each input's SHA-256, where the configuration came from.
+pub fn task_header(
+    plan_file: &str,
+    plan: &Plan,
+    check: &str,
+    inputs: &[Input<'_>],
+    configuration: &str,
+) -> TaskHeader {
+    TaskHeader {
+        plan: plan_file.to_string(),
+        check: check.to_string(),
+        steps: plan.steps.iter().map(step_text).collect(),
+        inputs: inputs
+            .iter()
+            .map(|i| HeaderInput {
+                role: i.role.to_string(),
+                file: i.file.to_string(),
+                sha256: sha256_hex(i.bytes),
+            })
+            .collect(),
+        configuration: configuration.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use semnet::{NodeInfo, NodeKind, Triplet};
+
+    #[test]
+    fn sha256_of_known_texts() {
+        assert_eq!(
+            sha256_hex(b""),
+            "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
+        );
+        assert_eq!(
+            sha256_hex(b"abc"),
+            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
+        );
+    }
+
+    /// The paper cell's nodes: a gripper, cubes `a` and `b` on spots `s1` and `s2`, `s3` empty.
+    fn scene(stacked: bool) -> Snapshot {
+        let mut s = Snapshot::default();
+        let nodes = [
+            ("gripper", NodeKind::Gripper, "gripper"),
+            ("s1", NodeKind::Spot, "spot"),
+            ("s2", NodeKind::Spot, "spot"),
+            ("a", NodeKind::Object, "cube"),
+            ("b", NodeKind::Object, "cube"),
+        ];
+        for (id, kind, class) in nodes {
+            s.nodes.insert(
+                id.into(),
+                NodeInfo {
+                    kind,
+                    class: class.into(),
+                    world_from_node: geom::Pose::identity(),
+                },
+            );
+        }
+        let mut t = |p: &str, a: &str, b: &str| {
+            s.triplets.insert(Triplet::binary(p, a, b));
+        };
+        t("is_gripper_empty", "gripper", "gripper");
+        t("is_clear_from_top", "a", "a");
+        if stacked {
+            t("is_stacked_on", "a", "b");
+            t("is_occupying_spot", "b", "s2");
+            t("is_spot_empty", "s1", "s1");
+        } else {
+            t("is_occupying_spot", "a", "s1");
+            t("is_occupying_spot", "b", "s2");
+            t("is_clear_from_top", "b", "b");
+        }
+        s
+    }
+
+    /// A pick (from a spot) and a stack, learned from the two scenes' worth of triplets.
+    fn library() -> Library {
+        use skill::{LiftedAtom, Parameter};
+        let atom = |p: &str, args: &[&str]| LiftedAtom {
+            predicate: p.into(),
+            args: args.iter().map(|a| a.to_string()).collect(),
+        };
+        let param = |name: &str, kind: NodeKind, class: &str| Parameter {
+            name: name.into(),
+            kind,
+            class: class.into(),
+            bound_to: name.into(),
+        };
+        let identity = skill::library::PoseRecord::from_pose(&geom::Pose::identity());
+        let skill = |name: &str, params: Vec<Parameter>, pre, add, delete| Skill {
+            name: String::from(name),
+            kind: skill::SkillKind::Other,
+            motions: params
+                .iter()
+                .map(|_| skill::library::NodeMotion {
+                    world_from_node_at_start: identity,
+                    world_from_node_at_end: identity,
+                })
+                .collect(),
+            parameters: params,
+            precondition: pre,
+            add,
+            delete,
+            frame: skill::library::FrameRecord {
+                branch: "nothing_held".into(),
+                parameter: None,
+                at: None,
+                world_from_frame: identity,
+            },
+            gripper_closed_at_start: false,
+            waypoints: Vec::new(),
+            source: skill::library::SourceRecord {
+                recording: "r.jsonl".into(),
+                demonstration: 0,
+                first_line: 2,
+                last_line: 3,
+            },
+            duration_s: 1.0,
+        };
+        let g = || param("g", NodeKind::Gripper, "gripper");
+        let pick = skill(
+            "pick",
+            vec![
+                g(),
+                param("x", NodeKind::Object, "cube"),
+                param("s", NodeKind::Spot, "spot"),
+            ],
+            vec![
+                atom("is_gripper_empty", &["g"]),
+                atom("is_clear_from_top", &["x"]),
+                atom("is_occupying_spot", &["x", "s"]),
+            ],
+            vec![
+                atom("is_holding", &["g", "x"]),
+                atom("is_spot_empty", &["s"]),
+            ],
+            vec![
+                atom("is_gripper_empty", &["g"]),
+                atom("is_occupying_spot", &["x", "s"]),
+            ],
+        );
+        let stack = skill(
+            "stack",
+            vec![
+                g(),
+                param("x", NodeKind::Object, "cube"),
+                param("y", NodeKind::Object, "cube"),
+            ],
+            vec![
+                atom("is_holding", &["g", "x"]),
+                atom("is_clear_from_top", &["y"]),
+            ],
+            vec![
+                atom("is_gripper_empty", &["g"]),
+                atom("is_stacked_on", &["x", "y"]),
+            ],
+            vec![
+                atom("is_holding", &["g", "x"]),
+                atom("is_clear_from_top", &["y"]),
+            ],
+        );
+        let mut library = Library::new();
+        library.skills = vec![pick, stack];
+        library
+    }
+
+    fn plan(steps: &[&str]) -> Plan {
+        let text = steps.join("\n");
+        planner::plan::parse_plan(&text, "t.plan").expect("plan")
+    }
+
+    #[test]
+    fn a_plan_is_checked_step_by_step_from_the_scene() {
+        let (library, v) = (library(), Vocabulary::table3());
+        let spread = scene(false);
+        let tower = ["(pick gripper a s1)", "(stack gripper a b)"];
+        assert_eq!(
+            check_plan(&plan(&tower), &library, &v, &spread, PlanCheck::Executable).expect("ok"),
+            2
+        );
+        // A step left out: the stack needs the cube held.
+        let err = check_plan(
+            &plan(&tower[1..]),
+            &library,
+            &v,
+            &spread,
+            PlanCheck::Executable,
+        )
+        .expect_err("not holding")
+        .to_string();
+        assert_eq!(
+            err,
+            "step 1 (line 1) (stack gripper a b): precondition (is_holding gripper a) does not hold"
+        );
+        // The plan made for the spread scene, from the tower: `a` is not on s1.
+        let err = check_plan(
+            &plan(&tower),
+            &library,
+            &v,
+            &scene(true),
+            PlanCheck::Executable,
+        )
+        .expect_err("other arrangement");
+        assert!(
+            matches!(&err, Error::PlanNotExecutable { step: 1, reason, .. }
+                if reason == "precondition (is_occupying_spot a s1) does not hold"),
+            "{err}"
+        );
+        // An object the scene does not have.
+        let err = check_plan(
+            &plan(&["(pick gripper c s1)"]),
+            &library,
+            &v,
+            &spread,
+            PlanCheck::Executable,
+        )
+        .expect_err("unknown object")
+        .to_string();
+        assert!(err.contains("unknown object `c`"), "{err}");
+    }
+
+    #[test]
+    fn with_a_goal_scene_the_plan_must_reach_it() {
+        let (library, v) = (library(), Vocabulary::table3());
+        let (spread, tower) = (scene(false), scene(true));
+        let predicates = ["is_stacked_on".to_string()];
+        let reaches = PlanCheck::Reaches {
+            goal: &tower,
+            goal_predicates: &predicates,
+        };
+        let full = plan(&["(pick gripper a s1)", "(stack gripper a b)"]);
+        assert_eq!(
+            check_plan(&full, &library, &v, &spread, reaches).expect("reaches"),
+            2
+        );
+        let half = plan(&["(pick gripper a s1)"]);
+        check_plan(&half, &library, &v, &spread, PlanCheck::Executable).expect("executable");
+        let err = check_plan(&half, &library, &v, &spread, reaches)
+            .expect_err("goal")
+            .to_string();
+        assert_eq!(
+            err,
+            "after the last step: goal atoms not reached: (is_stacked_on a b)"
+        );
+    }
+
+    #[test]
+    fn the_header_lists_the_steps_and_the_checksums_of_the_inputs() {
+        let header = task_header(
+            "t.plan",
+            &plan(&["(pick gripper a s1)", "(stack gripper a b)"]),
+            "checked",
+            &[Input {
+                role: "Scene",
+                file: "s.jsonl",
+                bytes: b"abc",
+            }],
+            "defaults",
+        );
+        assert_eq!(header.steps, ["(pick gripper a s1)", "(stack gripper a b)"]);
+        assert_eq!(header.inputs[0].sha256, sha256_hex(b"abc"));
+        assert_eq!(
+            (header.plan.as_str(), header.configuration.as_str()),
+            ("t.plan", "defaults")
+        );
+    }
 }

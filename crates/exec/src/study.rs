@@ -666,7 +666,7 @@ fn assemble(
         files.push((dir.join("skills.drl"), t.drl.clone().into_bytes()));
         files.push((
             dir.join("skills.json"),
-            t.library.to_json_string().into_bytes(),
+            t.library.to_json_string()?.into_bytes(),
         ));
         files.push((
             PathBuf::from("scenes").join(format!("{}.jsonl", t.profile.number)),

@@ -18,7 +18,7 @@ pub use domain::{domain_from_library, problem_from_snapshots};
 pub use effects::{effect_sets, ground_skill, EffectSets, GroundSkill};
 pub use error::{Context, Error};
 pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
-pub use library::{learn_skill, Library, Skill, SkillKind};
+pub use library::{learn_skill, Library, OrderedJson, Skill, SkillKind};
 pub use lift::{LiftedAtom, LiftedSkill, Parameter};
 pub use recording::{learn_recording, learn_recording_with};
 pub use segment::{

@@ -31,8 +31,12 @@ use std::collections::{BTreeMap, BTreeSet};
 
 /// `"format"` of skills.json.
 pub const FORMAT: &str = "semskill-skills";
-/// `"version"` of skills.json.
-pub const VERSION: u32 = 1;
+/// `"version"` of skills.json: 2 adds the `drl` record. A library without the record is
+/// written as version 1, which is what it is: readers of version 1 use it correctly, while
+/// they would ignore a recorded wiring (an unknown field) and drive the wrong outputs.
+pub const VERSION: u32 = 2;
+/// The versions [`Library::from_json_str`] reads.
+pub const READABLE_VERSIONS: [u32; 2] = [1, 2];
 
 /// A pose as in recordings: position in metres, unit quaternion x, y, z, w.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -152,16 +156,33 @@ pub struct Pruned {
 }
 
 /// The library: skills in the order they were demonstrated.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Library {
     pub skills: Vec<Skill>,
     pub pruned: Vec<Pruned>,
+    /// The robot-side configuration (`[drl]`) the skills' code was generated with, so that a
+    /// task program drives the same wiring without being told again. This crate comes before
+    /// the robot-code crate and keeps the record as ordered JSON it does not interpret
+    /// (`exec::robot_config` gives it its type); `None` in libraries that record none.
+    pub drl: Option<OrderedJson>,
 }
 
-#[derive(Serialize, Deserialize)]
-struct LibraryFile {
-    format: String,
+/// skills.json as written: the field order of the file.
+#[derive(Serialize)]
+struct LibraryFileOut<'a> {
+    format: &'static str,
     version: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    drl: Option<&'a OrderedJson>,
+    skills: &'a [Skill],
+    pruned: &'a [Pruned],
+}
+
+/// skills.json as read (unknown extra fields are ignored).
+#[derive(Deserialize)]
+struct LibraryFileIn {
+    #[serde(default)]
+    drl: Option<OrderedJson>,
     skills: Vec<Skill>,
     #[serde(default)]
     pruned: Vec<Pruned>,
@@ -433,21 +454,39 @@ impl Library {
         self.skills.iter().find(|s| s.name == name)
     }
 
-    /// skills.json text: pretty JSON, fields in a fixed order, a final newline.
-    pub fn to_json_string(&self) -> String {
-        let file = LibraryFile {
-            format: FORMAT.to_string(),
-            version: VERSION,
-            skills: self.skills.clone(),
-            pruned: self.pruned.clone(),
+    /// skills.json text: pretty JSON, fields in a fixed order (the structs' declaration
+    /// order, through serde), a final newline.
+    ///
+    /// A library that would not read back (see [`Library::validate`]; e.g. a non-finite
+    /// number, which JSON cannot hold) or a value serde cannot serialise is an error, never
+    /// an empty or partial text.
+    pub fn to_json_string(&self) -> Result<String, Error> {
+        self.validate()?;
+        self.check_drl()?;
+        let file = LibraryFileOut {
+            format: FORMAT,
+            version: if self.drl.is_some() { VERSION } else { 1 },
+            drl: self.drl.as_ref(),
+            skills: &self.skills,
+            pruned: &self.pruned,
         };
-        // Serialising plain structs of strings, numbers and vectors cannot fail.
-        let compact = serde_json::to_string(&file).unwrap_or_default();
-        let tree = parse_compact(compact.as_bytes(), &mut 0);
+        let tree = OrderedJson::from_serialize(&file).map_err(|e| Error::Library {
+            message: format!("cannot be written: {e}"),
+        })?;
         let mut text = String::new();
         write_json(&mut text, &tree, 0, 0);
         text.push('\n');
-        text
+        Ok(text)
+    }
+
+    /// The `drl` record, when present, is an object (its fields are `exec`'s to check).
+    fn check_drl(&self) -> Result<(), Error> {
+        match &self.drl {
+            None | Some(OrderedJson::Object(_)) => Ok(()),
+            Some(other) => Err(Error::Library {
+                message: format!("drl: expected an object, found {}", other.compact()),
+            }),
+        }
     }
 
     /// Reads skills.json, checking format, version and internal consistency.
@@ -464,21 +503,30 @@ impl Library {
                 )))
             }
         }
-        match envelope.version {
-            Some(v) if v.as_u64() == Some(u64::from(VERSION)) => {}
-            other => {
-                return Err(lib_err(format!(
-                    "version: expected {VERSION}, found {}",
-                    other.map_or("nothing".to_string(), |v| v.to_string())
-                )))
-            }
+        let version = envelope
+            .version
+            .as_ref()
+            .and_then(serde_json::Value::as_u64);
+        if !READABLE_VERSIONS
+            .iter()
+            .any(|v| version == Some(u64::from(*v)))
+        {
+            return Err(lib_err(format!(
+                "version: expected {}, found {}",
+                READABLE_VERSIONS.map(|v| v.to_string()).join(" or "),
+                envelope
+                    .version
+                    .map_or("nothing".to_string(), |v| v.to_string())
+            )));
         }
-        let file: LibraryFile = serde_json::from_str(text).map_err(|e| lib_err(e.to_string()))?;
+        let file: LibraryFileIn = serde_json::from_str(text).map_err(|e| lib_err(e.to_string()))?;
         let lib = Library {
             skills: file.skills,
             pruned: file.pruned,
+            drl: file.drl,
         };
         lib.validate()?;
+        lib.check_drl()?;
         Ok(lib)
     }
 
@@ -582,94 +630,172 @@ impl Library {
 /// Longest line the JSON writer keeps on one line.
 const JSON_LINE_WIDTH: usize = 100;
 
-/// JSON as a tree that keeps key order (serde_json's `Value` sorts keys without a feature).
-enum Json {
-    Scalar(String),
-    Array(Vec<Json>),
-    Object(Vec<(String, Json)>),
+/// A JSON value whose objects keep their fields in order: the tree the skills.json writer lays
+/// out, and the opaque `drl` record.
+///
+/// serde_json's `Value` sorts object keys unless its `preserve_order` feature is on, and that
+/// feature would apply to every crate of the workspace (feature unification); this type keeps
+/// the order here only. It is read and written through serde: numbers stay serde_json numbers,
+/// so a value read back prints exactly as it was written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OrderedJson {
+    Null,
+    Bool(bool),
+    Number(serde_json::Number),
+    String(String),
+    Array(Vec<OrderedJson>),
+    /// Fields in their order in the text (or in the serialised struct).
+    Object(Vec<(String, OrderedJson)>),
 }
 
-/// Reads the compact text serde_json writes (no whitespace) into a [`Json`] tree.
-fn parse_compact(text: &[u8], pos: &mut usize) -> Json {
-    let at = |p: usize| text.get(p).copied().unwrap_or(b']');
-    match at(*pos) {
-        b'[' | b'{' => {
-            let object = at(*pos) == b'{';
-            let close = if object { b'}' } else { b']' };
-            *pos += 1;
-            let mut items = Vec::new();
-            let mut fields = Vec::new();
-            while *pos < text.len() && at(*pos) != close {
-                if object {
-                    let key = match parse_compact(text, pos) {
-                        Json::Scalar(k) => k,
-                        _ => String::new(),
-                    };
-                    *pos += 1; // ':'
-                    fields.push((key, parse_compact(text, pos)));
-                } else {
-                    items.push(parse_compact(text, pos));
-                }
-                if at(*pos) == b',' {
-                    *pos += 1;
-                }
-            }
-            *pos += 1;
-            if object {
-                Json::Object(fields)
-            } else {
-                Json::Array(items)
-            }
+impl OrderedJson {
+    /// The value of `key` in an object (the first, should a text repeat a key).
+    pub fn get(&self, key: &str) -> Option<&OrderedJson> {
+        match self {
+            OrderedJson::Object(fields) => fields.iter().find(|(k, _)| k == key).map(|(_, v)| v),
+            _ => None,
         }
-        b'"' => {
-            let start = *pos;
-            *pos += 1;
-            while *pos < text.len() && at(*pos) != b'"' {
-                *pos += if at(*pos) == b'\\' { 2 } else { 1 };
-            }
-            *pos += 1;
-            Json::Scalar(String::from_utf8_lossy(&text[start..(*pos).min(text.len())]).into_owned())
-        }
-        _ => {
-            let start = *pos;
-            while *pos < text.len() && !matches!(at(*pos), b',' | b']' | b'}') {
-                *pos += 1;
-            }
-            Json::Scalar(String::from_utf8_lossy(&text[start..*pos]).into_owned())
+    }
+
+    /// The value through serde_json, in the order `T` serialises its fields; an error for a
+    /// value JSON cannot hold (a map with non-string keys).
+    pub fn from_serialize<T: Serialize>(value: &T) -> Result<OrderedJson, serde_json::Error> {
+        serde_json::from_str(&serde_json::to_string(value)?)
+    }
+
+    /// Reads the value as `T` (through serde_json).
+    pub fn deserialize_into<T: serde::de::DeserializeOwned>(&self) -> Result<T, serde_json::Error> {
+        serde_json::from_str(&self.compact())
+    }
+
+    /// One-line JSON with a space after `:` and `,`.
+    pub fn compact(&self) -> String {
+        match self {
+            OrderedJson::Null => "null".to_string(),
+            OrderedJson::Bool(b) => b.to_string(),
+            // serde_json's own printing (the `Value` display cannot fail).
+            OrderedJson::Number(n) => serde_json::Value::Number(n.clone()).to_string(),
+            OrderedJson::String(s) => serde_json::Value::String(s.clone()).to_string(),
+            OrderedJson::Array(items) => format!(
+                "[{}]",
+                items
+                    .iter()
+                    .map(OrderedJson::compact)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            OrderedJson::Object(fields) => format!(
+                "{{{}}}",
+                fields
+                    .iter()
+                    .map(|(k, v)| {
+                        format!("{}: {}", serde_json::Value::String(k.clone()), v.compact())
+                    })
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
         }
     }
 }
 
-/// One-line JSON with a space after `:` and `,`.
-fn compact_json(value: &Json) -> String {
-    match value {
-        Json::Scalar(s) => s.clone(),
-        Json::Array(items) => format!(
-            "[{}]",
-            items
-                .iter()
-                .map(compact_json)
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        Json::Object(fields) => format!(
-            "{{{}}}",
-            fields
-                .iter()
-                .map(|(k, v)| format!("{k}: {}", compact_json(v)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+impl Serialize for OrderedJson {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeMap, SerializeSeq};
+        match self {
+            OrderedJson::Null => serializer.serialize_unit(),
+            OrderedJson::Bool(b) => serializer.serialize_bool(*b),
+            OrderedJson::Number(n) => n.serialize(serializer),
+            OrderedJson::String(s) => serializer.serialize_str(s),
+            OrderedJson::Array(items) => {
+                let mut seq = serializer.serialize_seq(Some(items.len()))?;
+                for item in items {
+                    seq.serialize_element(item)?;
+                }
+                seq.end()
+            }
+            OrderedJson::Object(fields) => {
+                let mut map = serializer.serialize_map(Some(fields.len()))?;
+                for (k, v) in fields {
+                    map.serialize_entry(k, v)?;
+                }
+                map.end()
+            }
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for OrderedJson {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = OrderedJson;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON value")
+            }
+            fn visit_unit<E>(self) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::Null)
+            }
+            fn visit_none<E>(self) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::Null)
+            }
+            fn visit_some<D: serde::Deserializer<'de>>(
+                self,
+                d: D,
+            ) -> Result<OrderedJson, D::Error> {
+                OrderedJson::deserialize(d)
+            }
+            fn visit_bool<E>(self, b: bool) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::Bool(b))
+            }
+            fn visit_i64<E>(self, n: i64) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::Number(n.into()))
+            }
+            fn visit_u64<E>(self, n: u64) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::Number(n.into()))
+            }
+            fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<OrderedJson, E> {
+                serde_json::Number::from_f64(x)
+                    .map(OrderedJson::Number)
+                    .ok_or_else(|| E::custom(format!("non-finite number {x}")))
+            }
+            fn visit_str<E>(self, s: &str) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::String(s.to_string()))
+            }
+            fn visit_string<E>(self, s: String) -> Result<OrderedJson, E> {
+                Ok(OrderedJson::String(s))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<OrderedJson, A::Error> {
+                let mut items = Vec::new();
+                while let Some(item) = seq.next_element()? {
+                    items.push(item);
+                }
+                Ok(OrderedJson::Array(items))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<OrderedJson, A::Error> {
+                let mut fields = Vec::new();
+                while let Some((k, v)) = map.next_entry::<String, OrderedJson>()? {
+                    fields.push((k, v));
+                }
+                Ok(OrderedJson::Object(fields))
+            }
+        }
+        deserializer.deserialize_any(Visitor)
     }
 }
 
 /// Pretty JSON that keeps small values (atoms, poses, parameters) on one line. `used` is the
 /// width already taken on the current line (indentation and key).
-fn write_json(out: &mut String, value: &Json, indent: usize, used: usize) {
-    let compact = compact_json(value);
+fn write_json(out: &mut String, value: &OrderedJson, indent: usize, used: usize) {
+    let compact = value.compact();
     let pad = " ".repeat(indent + 2);
     match value {
-        Json::Array(items) if used + compact.len() > JSON_LINE_WIDTH => {
+        OrderedJson::Array(items) if used + compact.len() > JSON_LINE_WIDTH => {
             out.push_str("[\n");
             for (i, item) in items.iter().enumerate() {
                 out.push_str(&pad);
@@ -679,11 +805,12 @@ fn write_json(out: &mut String, value: &Json, indent: usize, used: usize) {
             out.push_str(&" ".repeat(indent));
             out.push(']');
         }
-        Json::Object(fields) if used + compact.len() > JSON_LINE_WIDTH => {
+        OrderedJson::Object(fields) if used + compact.len() > JSON_LINE_WIDTH => {
             out.push_str("{\n");
             for (i, (key, item)) in fields.iter().enumerate() {
+                let key = serde_json::Value::String(key.clone()).to_string();
                 out.push_str(&pad);
-                out.push_str(key);
+                out.push_str(&key);
                 out.push_str(": ");
                 write_json(out, item, indent + 2, indent + 2 + key.len() + 2);
                 out.push_str(if i + 1 < fields.len() { ",\n" } else { "\n" });
@@ -829,14 +956,75 @@ mod tests {
         assert_eq!(lib.pruned.len(), 1);
 
         // skills.json round trip, hostile recording name included.
-        let text = lib.to_json_string();
+        let text = lib.to_json_string().expect("writes");
         assert_eq!(Library::from_json_str(&text).expect("round trip"), lib);
         assert_eq!(
             Library::from_json_str(&text)
                 .expect("round trip")
-                .to_json_string(),
+                .to_json_string()
+                .expect("writes"),
             text
         );
+    }
+
+    fn one_pick() -> Library {
+        let mut lib = Library::new();
+        lib.add(
+            learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &Vocabulary::table3())
+                .expect("pick"),
+        );
+        lib
+    }
+
+    #[test]
+    fn the_drl_record_round_trips_in_its_own_order_as_version_2() {
+        let mut lib = one_pick();
+        let plain = lib.to_json_string().expect("writes");
+        assert!(
+            plain.contains("\"version\": 1,") && !plain.contains("\"drl\""),
+            "{plain}"
+        );
+        // Field order as given (not sorted), nested objects, arrays, strings to escape.
+        let record = r#"{"z_last_alphabetically": 1.5, "gripper": {"output": 3, "valve": "bistable", "note": "a \"b\"\n"}, "park": [300.0, -0.0, 1e-7, 12, 0.1, 180.0]}"#;
+        lib.drl = Some(serde_json::from_str(record).expect("a record"));
+        let text = lib.to_json_string().expect("writes");
+        assert!(text.contains("\"version\": 2,"), "{text}");
+        let drl_at = text.find("\"drl\"").expect("drl written");
+        assert!(drl_at < text.find("\"skills\"").expect("skills"), "{text}");
+        assert!(
+            text.find("z_last_alphabetically") < text.find("\"gripper\""),
+            "order kept: {text}"
+        );
+        let back = Library::from_json_str(&text).expect("reads back");
+        assert_eq!(back, lib);
+        assert_eq!(back.to_json_string().expect("writes"), text);
+        let drl = back.drl.expect("record");
+        assert_eq!(drl.compact(), record);
+        assert_eq!(
+            drl.get("gripper").and_then(|g| g.get("output")),
+            Some(&OrderedJson::Number(3.into()))
+        );
+        // A record must be an object.
+        let bad = text.replacen(
+            &text[drl_at..text.find("\"skills\"").expect("skills")],
+            "\"drl\": 7,\n  ",
+            1,
+        );
+        let err = Library::from_json_str(&bad)
+            .expect_err("a number")
+            .to_string();
+        assert!(err.contains("drl: expected an object, found 7"), "{err}");
+        lib.drl = Some(OrderedJson::Array(Vec::new()));
+        assert!(lib.to_json_string().is_err());
+    }
+
+    #[test]
+    fn a_library_that_would_not_read_back_is_not_written() {
+        let mut lib = one_pick();
+        // JSON has no NaN: serde_json would print `null`, which no reader accepts.
+        lib.skills[0].duration_s = f64::NAN;
+        let err = lib.to_json_string().expect_err("non-finite").to_string();
+        assert!(err.contains("duration_s"), "{err}");
     }
 
     #[test]
@@ -949,10 +1137,13 @@ mod tests {
         let v = Vocabulary::table3();
         let mut lib = Library::new();
         lib.add(learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &v).expect("pick"));
-        let good = lib.to_json_string();
+        let good = lib.to_json_string().expect("writes");
         let cases = [
             (good.replace("semskill-skills", "other"), "format"),
-            (good.replace("\"version\": 1", "\"version\": 2"), "version"),
+            (
+                good.replace("\"version\": 1", "\"version\": 3"),
+                "version: expected 1 or 2, found 3",
+            ),
             ("[1, 2".to_string(), "not a skill library"),
             (
                 good.replace("\"name\": \"pick\"", "\"name\": \"a\\\"); import os #\""),

@@ -214,12 +214,12 @@ fn fig4_lifted_action_and_frame() {
 
     let mut lib = Library::new();
     lib.add(skill);
-    common::check_golden("fig4.skills.json", &lib.to_json_string());
+    common::check_golden("fig4.skills.json", &lib.to_json_string().expect("writes"));
     let domain = domain_from_library(&lib, &vocab(false), "fig4").expect("domain");
     common::check_golden("fig4.domain.pddl", &pddl::print_domain(&domain));
     // The golden library reads back to the same library.
     assert_eq!(
-        Library::from_json_str(&lib.to_json_string()).expect("reads back"),
+        Library::from_json_str(&lib.to_json_string().expect("writes")).expect("reads back"),
         lib
     );
 }
