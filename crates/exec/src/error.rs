@@ -56,8 +56,7 @@ pub enum Error {
     RobotConfig { field: String, message: String },
     /// A configuration file that sets robot-side fields otherwise than the skills record.
     #[error(
-        "{}; the robot code must drive what the skills were taught with \
-         (--override-config uses the --config values)",
+        "{}",
         .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; ")
     )]
     ConfigContradictsRecord(Vec<crate::robot_config::Difference>),

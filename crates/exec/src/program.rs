@@ -183,15 +183,12 @@ pub enum PlanCheck<'a> {
 
 impl PlanCheck<'_> {
     /// For a program's header: what the plan was checked for.
-    pub fn describe(&self, goal_name: &str) -> String {
+    pub fn describe(&self) -> &'static str {
         match self {
-            PlanCheck::Executable => {
-                "checked from the scene: every precondition holds, step by step".to_string()
+            PlanCheck::Executable => "every precondition holds from the scene on (no goal given)",
+            PlanCheck::Reaches { .. } => {
+                "every precondition holds from the scene on; the goal scene's goal holds at the end"
             }
-            PlanCheck::Reaches { .. } => format!(
-                "checked from the scene: every precondition holds, step by step, and the goal \
-                 of {goal_name} holds after the last step"
-            ),
         }
     }
 }

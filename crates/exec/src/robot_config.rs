@@ -295,7 +295,6 @@ mod tests {
             err.contains("drl.gripper.output: the skills were learned with 3, --config gives 1"),
             "{err}"
         );
-        assert!(err.contains("--override-config"), "{err}");
         let choice = choose(Some(&config), Some(&other), true).expect("overridden");
         assert_eq!(choice.config.gripper.output, 1);
         assert!(choice.config.gripper.tool_output);

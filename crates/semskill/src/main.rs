@@ -89,7 +89,8 @@ enum Command {
         problem: PathBuf,
         plan: PathBuf,
     },
-    /// Turn a plan into one DRL task program using the poses of a scene.
+    /// Turn a plan into one DRL task program using the poses of a scene; the plan is checked
+    /// against the scene first (exit 3 when a step cannot run).
     Program {
         #[arg(long)]
         skills: PathBuf,
@@ -101,6 +102,14 @@ enum Command {
         config: Option<PathBuf>,
         #[arg(short = 'o', long)]
         output: Option<PathBuf>,
+        /// A goal scene: the plan must also reach it (by default it must only be executable
+        /// from --scene: every precondition holds, step by step).
+        #[arg(long)]
+        goal: Option<PathBuf>,
+        /// Use the --config file's [drl] values where they contradict the configuration the
+        /// skills were learned with (recorded in skills.json), with a warning per field.
+        #[arg(long)]
+        override_config: bool,
     },
     /// Run the simulated study of the paper: eight virtual teachers, 448 plans, executed.
     Study {
@@ -183,7 +192,17 @@ fn main() -> ExitCode {
             scene,
             config,
             output,
-        } => cmd::program::run(&skills, &plan, &scene, config.as_deref(), output.as_deref()),
+            goal,
+            override_config,
+        } => cmd::program::run(
+            &skills,
+            &plan,
+            &scene,
+            config.as_deref(),
+            output.as_deref(),
+            goal.as_deref(),
+            override_config,
+        ),
         Command::Study {
             out,
             seed,

@@ -14,11 +14,13 @@ fn arg(path: &Path) -> &str {
     path.to_str().expect("utf-8 path")
 }
 
-/// Learns the shipped example into `dir/learned` and returns that directory.
+/// Learns the shipped example into `dir/learned` and returns that directory. The recording is
+/// named relative to the workspace root (skills.json records the name, and the task program
+/// golden its checksum: the same on every machine).
 fn learn_example(dir: &Path) -> PathBuf {
     let out = dir.join("learned");
-    let demos = example("demonstrations.jsonl");
-    let run = semskill(dir, &["learn", arg(&demos), "--out", arg(&out)]);
+    let demos = "examples/paper-cell/demonstrations.jsonl";
+    let run = semskill(&root(), &["learn", demos, "--out", arg(&out)]);
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     out
 }

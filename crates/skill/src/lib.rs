@@ -9,6 +9,7 @@ pub mod domain;
 pub mod effects;
 pub mod error;
 pub mod frame;
+pub mod json;
 pub mod library;
 pub mod lift;
 pub mod recording;
@@ -18,7 +19,8 @@ pub use domain::{domain_from_library, problem_from_snapshots};
 pub use effects::{effect_sets, ground_skill, EffectSets, GroundSkill};
 pub use error::{Context, Error};
 pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
-pub use library::{learn_skill, Library, OrderedJson, Skill, SkillKind};
+pub use json::OrderedJson;
+pub use library::{learn_skill, Library, Skill, SkillKind};
 pub use lift::{LiftedAtom, LiftedSkill, Parameter};
 pub use recording::{learn_recording, learn_recording_with};
 pub use segment::{

@@ -21,6 +21,7 @@
 use crate::effects::ground_skill;
 use crate::error::{Context, Error};
 use crate::frame::{choose_frame, Branch, FrameAt};
+use crate::json::OrderedJson;
 use crate::lift::{lift, parameters, LiftedAtom, Parameter};
 use crate::segment::Demonstration;
 use geom::Pose;
@@ -166,6 +167,9 @@ pub struct Library {
     /// (`exec::robot_config` gives it its type); `None` in libraries that record none.
     pub drl: Option<OrderedJson>,
 }
+
+/// Longest line the skills.json writer keeps on one line.
+const JSON_LINE_WIDTH: usize = 100;
 
 /// skills.json as written: the field order of the file.
 #[derive(Serialize)]
@@ -473,8 +477,7 @@ impl Library {
         let tree = OrderedJson::from_serialize(&file).map_err(|e| Error::Library {
             message: format!("cannot be written: {e}"),
         })?;
-        let mut text = String::new();
-        write_json(&mut text, &tree, 0, 0);
+        let mut text = tree.pretty(JSON_LINE_WIDTH);
         text.push('\n');
         Ok(text)
     }
@@ -624,201 +627,6 @@ impl Library {
             }
         }
         Ok(())
-    }
-}
-
-/// Longest line the JSON writer keeps on one line.
-const JSON_LINE_WIDTH: usize = 100;
-
-/// A JSON value whose objects keep their fields in order: the tree the skills.json writer lays
-/// out, and the opaque `drl` record.
-///
-/// serde_json's `Value` sorts object keys unless its `preserve_order` feature is on, and that
-/// feature would apply to every crate of the workspace (feature unification); this type keeps
-/// the order here only. It is read and written through serde: numbers stay serde_json numbers,
-/// so a value read back prints exactly as it was written.
-#[derive(Debug, Clone, PartialEq)]
-pub enum OrderedJson {
-    Null,
-    Bool(bool),
-    Number(serde_json::Number),
-    String(String),
-    Array(Vec<OrderedJson>),
-    /// Fields in their order in the text (or in the serialised struct).
-    Object(Vec<(String, OrderedJson)>),
-}
-
-impl OrderedJson {
-    /// The value of `key` in an object (the first, should a text repeat a key).
-    pub fn get(&self, key: &str) -> Option<&OrderedJson> {
-        match self {
-            OrderedJson::Object(fields) => fields.iter().find(|(k, _)| k == key).map(|(_, v)| v),
-            _ => None,
-        }
-    }
-
-    /// The value through serde_json, in the order `T` serialises its fields; an error for a
-    /// value JSON cannot hold (a map with non-string keys).
-    pub fn from_serialize<T: Serialize>(value: &T) -> Result<OrderedJson, serde_json::Error> {
-        serde_json::from_str(&serde_json::to_string(value)?)
-    }
-
-    /// Reads the value as `T` (through serde_json).
-    pub fn deserialize_into<T: serde::de::DeserializeOwned>(&self) -> Result<T, serde_json::Error> {
-        serde_json::from_str(&self.compact())
-    }
-
-    /// One-line JSON with a space after `:` and `,`.
-    pub fn compact(&self) -> String {
-        match self {
-            OrderedJson::Null => "null".to_string(),
-            OrderedJson::Bool(b) => b.to_string(),
-            // serde_json's own printing (the `Value` display cannot fail).
-            OrderedJson::Number(n) => serde_json::Value::Number(n.clone()).to_string(),
-            OrderedJson::String(s) => serde_json::Value::String(s.clone()).to_string(),
-            OrderedJson::Array(items) => format!(
-                "[{}]",
-                items
-                    .iter()
-                    .map(OrderedJson::compact)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-            OrderedJson::Object(fields) => format!(
-                "{{{}}}",
-                fields
-                    .iter()
-                    .map(|(k, v)| {
-                        format!("{}: {}", serde_json::Value::String(k.clone()), v.compact())
-                    })
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        }
-    }
-}
-
-impl Serialize for OrderedJson {
-    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        use serde::ser::{SerializeMap, SerializeSeq};
-        match self {
-            OrderedJson::Null => serializer.serialize_unit(),
-            OrderedJson::Bool(b) => serializer.serialize_bool(*b),
-            OrderedJson::Number(n) => n.serialize(serializer),
-            OrderedJson::String(s) => serializer.serialize_str(s),
-            OrderedJson::Array(items) => {
-                let mut seq = serializer.serialize_seq(Some(items.len()))?;
-                for item in items {
-                    seq.serialize_element(item)?;
-                }
-                seq.end()
-            }
-            OrderedJson::Object(fields) => {
-                let mut map = serializer.serialize_map(Some(fields.len()))?;
-                for (k, v) in fields {
-                    map.serialize_entry(k, v)?;
-                }
-                map.end()
-            }
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for OrderedJson {
-    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct Visitor;
-        impl<'de> serde::de::Visitor<'de> for Visitor {
-            type Value = OrderedJson;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a JSON value")
-            }
-            fn visit_unit<E>(self) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::Null)
-            }
-            fn visit_none<E>(self) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::Null)
-            }
-            fn visit_some<D: serde::Deserializer<'de>>(
-                self,
-                d: D,
-            ) -> Result<OrderedJson, D::Error> {
-                OrderedJson::deserialize(d)
-            }
-            fn visit_bool<E>(self, b: bool) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::Bool(b))
-            }
-            fn visit_i64<E>(self, n: i64) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::Number(n.into()))
-            }
-            fn visit_u64<E>(self, n: u64) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::Number(n.into()))
-            }
-            fn visit_f64<E: serde::de::Error>(self, x: f64) -> Result<OrderedJson, E> {
-                serde_json::Number::from_f64(x)
-                    .map(OrderedJson::Number)
-                    .ok_or_else(|| E::custom(format!("non-finite number {x}")))
-            }
-            fn visit_str<E>(self, s: &str) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::String(s.to_string()))
-            }
-            fn visit_string<E>(self, s: String) -> Result<OrderedJson, E> {
-                Ok(OrderedJson::String(s))
-            }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(
-                self,
-                mut seq: A,
-            ) -> Result<OrderedJson, A::Error> {
-                let mut items = Vec::new();
-                while let Some(item) = seq.next_element()? {
-                    items.push(item);
-                }
-                Ok(OrderedJson::Array(items))
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> Result<OrderedJson, A::Error> {
-                let mut fields = Vec::new();
-                while let Some((k, v)) = map.next_entry::<String, OrderedJson>()? {
-                    fields.push((k, v));
-                }
-                Ok(OrderedJson::Object(fields))
-            }
-        }
-        deserializer.deserialize_any(Visitor)
-    }
-}
-
-/// Pretty JSON that keeps small values (atoms, poses, parameters) on one line. `used` is the
-/// width already taken on the current line (indentation and key).
-fn write_json(out: &mut String, value: &OrderedJson, indent: usize, used: usize) {
-    let compact = value.compact();
-    let pad = " ".repeat(indent + 2);
-    match value {
-        OrderedJson::Array(items) if used + compact.len() > JSON_LINE_WIDTH => {
-            out.push_str("[\n");
-            for (i, item) in items.iter().enumerate() {
-                out.push_str(&pad);
-                write_json(out, item, indent + 2, indent + 2);
-                out.push_str(if i + 1 < items.len() { ",\n" } else { "\n" });
-            }
-            out.push_str(&" ".repeat(indent));
-            out.push(']');
-        }
-        OrderedJson::Object(fields) if used + compact.len() > JSON_LINE_WIDTH => {
-            out.push_str("{\n");
-            for (i, (key, item)) in fields.iter().enumerate() {
-                let key = serde_json::Value::String(key.clone()).to_string();
-                out.push_str(&pad);
-                out.push_str(&key);
-                out.push_str(": ");
-                write_json(out, item, indent + 2, indent + 2 + key.len() + 2);
-                out.push_str(if i + 1 < fields.len() { ",\n" } else { "\n" });
-            }
-            out.push_str(&" ".repeat(indent));
-            out.push('}');
-        }
-        _ => out.push_str(&compact),
     }
 }
 

@@ -57,7 +57,10 @@ pub fn run(
     let domain_text = pddl::print_domain(&domain);
     let programs = exec::skill_programs(&library).or_bad_input()?;
     let drl = robotcode::drl::emit_module(&programs, &config.drl).or_bad_input()?;
-    let json = library.to_json_string();
+    // The robot-side configuration the code is generated with, for `program` to drive the
+    // same wiring.
+    library.drl = Some(exec::robot_config::record_of(&config.drl).map_err(anyhow::Error::from)?);
+    let json = library.to_json_string().map_err(anyhow::Error::from)?;
     replace_dir_atomically(
         out,
         &[

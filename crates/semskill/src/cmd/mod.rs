@@ -60,9 +60,29 @@ pub fn read_recording(
 /// Grounds a scene (one frame) through the same semantic network as recordings.
 pub fn ground_scene(path: &Path, config: &Config) -> CmdResult<(Snapshot, Vocabulary)> {
     let (header, frame) = sensing::read_scene(path).or_bad_input()?;
-    let mut network = SemanticNetwork::new(&header, &config.network);
-    network.update(&frame);
-    Ok((network.snapshot(), network.vocabulary()))
+    Ok(ground_frame(&header, &frame, config))
+}
+
+/// [`ground_scene`] of a scene file's bytes already read (`program` states their checksum:
+/// it must be the checksum of what was grounded).
+pub fn ground_scene_bytes(
+    path: &Path,
+    bytes: &[u8],
+    config: &Config,
+) -> CmdResult<(Snapshot, Vocabulary)> {
+    let (header, frame) =
+        sensing::read_scene_from(&path.display().to_string(), bytes).or_bad_input()?;
+    Ok(ground_frame(&header, &frame, config))
+}
+
+fn ground_frame(
+    header: &sensing::Header,
+    frame: &sensing::Frame,
+    config: &Config,
+) -> (Snapshot, Vocabulary) {
+    let mut network = SemanticNetwork::new(header, &config.network);
+    network.update(frame);
+    (network.snapshot(), network.vocabulary())
 }
 
 /// Reads a text file, naming it in the error (a missing input is bad input).

@@ -1,34 +1,202 @@
-//! `semskill program`: a plan and a scene → one DRL task program with world poses bound.
+//! `semskill program`: a plan checked against a scene → one DRL task program with world poses
+//! bound, under a header that says what it was made from.
 
 use crate::config;
-use crate::exit::{CmdResult, Code, OrBadInput};
+use crate::exit::{CmdResult, Code, Failure, OrBadInput};
 use crate::fsutil::write_file_atomically;
+use exec::program::{Input, PlanCheck};
+use exec::robot_config::{Choice, Source};
+use skill::OrderedJson;
 use std::path::Path;
 
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     skills_path: &Path,
     plan_path: &Path,
     scene_path: &Path,
     config_path: Option<&Path>,
     output: Option<&Path>,
+    goal_path: Option<&Path>,
+    override_config: bool,
 ) -> CmdResult {
     let config = config::load(config_path).or_bad_input()?;
+    let explicit_drl = match config_path {
+        Some(path) => explicit_drl(path)?,
+        None => None,
+    };
     let skills_text = super::read_text(skills_path)?;
     let library = skill::Library::from_json_str(&skills_text)
         .map_err(|e| anyhow::anyhow!("{}: {e}", skills_path.display()))
         .or_bad_input()?;
+    let recorded = exec::robot_config::recorded(&library)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", skills_path.display()))
+        .or_bad_input()?;
+    let choice =
+        exec::robot_config::choose(recorded.as_ref(), explicit_drl.as_ref(), override_config)
+            .map_err(|e| {
+                let config = config_path.map_or_else(String::new, |p| format!("{}: ", p.display()));
+                let hint = match e {
+                    exec::Error::ConfigContradictsRecord(_) => {
+                        "; --override-config uses the --config values"
+                    }
+                    _ => "",
+                };
+                anyhow::anyhow!(
+                    "{config}{e} ({} records the configuration `learn` used{hint})",
+                    skills_path.display()
+                )
+            })
+            .or_bad_input()?;
+    for difference in &choice.overridden {
+        eprintln!(
+            "semskill: warning: --override-config: {difference}; the program uses {}",
+            difference.given
+        );
+    }
+
     let plan_text = super::read_text(plan_path)?;
     let plan =
         planner::plan::parse_plan(&plan_text, &plan_path.display().to_string()).or_bad_input()?;
-    let (scene, _) = super::ground_scene(scene_path, &config)?;
+    let scene_bytes = read_bytes(scene_path)?;
+    let (scene, vocabulary) = super::ground_scene_bytes(scene_path, &scene_bytes, &config)?;
+    let goal = match goal_path {
+        Some(path) => {
+            let bytes = read_bytes(path)?;
+            let (snapshot, _) = super::ground_scene_bytes(path, &bytes, &config)?;
+            Some((path, bytes, snapshot))
+        }
+        None => None,
+    };
+    let check = match &goal {
+        Some((_, _, snapshot)) => PlanCheck::Reaches {
+            goal: snapshot,
+            goal_predicates: &config.problem.goal_predicates,
+        },
+        None => PlanCheck::Executable,
+    };
+    exec::program::check_plan(&plan, &library, &vocabulary, &scene, check).map_err(|e| {
+        let against = match &goal {
+            Some((path, _, _)) => format!(
+                "checked from the scene {} to the goal {}",
+                scene_path.display(),
+                path.display()
+            ),
+            None => format!("checked from the scene {}", scene_path.display()),
+        };
+        let code = match e {
+            exec::Error::PlanNotExecutable { .. } | exec::Error::GoalNotReached { .. } => {
+                Code::InvalidPlan
+            }
+            _ => Code::BadInput,
+        };
+        Failure {
+            code,
+            error: anyhow::anyhow!(
+                "{}: {e} ({against}); no program written",
+                plan_path.display()
+            ),
+        }
+    })?;
+
     let calls = exec::bind_plan_predicting(&plan, &library, &scene)
         .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
         .or_bad_input()?;
     let programs = exec::skill_programs(&library).or_bad_input()?;
-    let text = robotcode::drl::emit_task_program(&programs, &calls, &config.drl).or_bad_input()?;
+    let goal_name = goal
+        .as_ref()
+        .map_or_else(String::new, |(p, _, _)| file_name(p));
+    let scene_name = file_name(scene_path);
+    let mut inputs = vec![Input {
+        role: "Scene",
+        file: &scene_name,
+        bytes: &scene_bytes,
+    }];
+    if let Some((_, bytes, _)) = &goal {
+        inputs.push(Input {
+            role: "Goal",
+            file: &goal_name,
+            bytes,
+        });
+    }
+    let skills_name = file_name(skills_path);
+    inputs.push(Input {
+        role: "Skills",
+        file: &skills_name,
+        bytes: skills_text.as_bytes(),
+    });
+    let header = exec::program::task_header(
+        &file_name(plan_path),
+        &plan,
+        check.describe(),
+        &inputs,
+        &configuration_source(&choice, config_path),
+    );
+    let text =
+        robotcode::drl::emit_task_program_with_header(&programs, &calls, &choice.config, &header)
+            .or_bad_input()?;
     match output {
         Some(path) => write_file_atomically(path, text.as_bytes())?,
         None => print!("{text}"),
     }
     Ok(Code::Success)
+}
+
+/// The `[drl]` table of a configuration file as written: only the keys it sets, so that the
+/// defaults behind them never contradict what the skills record.
+fn explicit_drl(path: &Path) -> CmdResult<Option<OrderedJson>> {
+    let text = super::read_text(path)?;
+    // `config::load` has read this file already; an error here names it all the same.
+    let table: toml::Table = toml::from_str(&text)
+        .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.message()))
+        .or_bad_input()?;
+    table
+        .get("drl")
+        .map(|drl| {
+            OrderedJson::from_serialize(drl)
+                .map_err(|e| anyhow::anyhow!("{}: drl: {e}", path.display()))
+                .or_bad_input()
+        })
+        .transpose()
+}
+
+/// Reads a file's bytes, naming it in the error (a missing input is bad input).
+fn read_bytes(path: &Path) -> CmdResult<Vec<u8>> {
+    std::fs::read(path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))
+        .or_bad_input()
+}
+
+/// The last component of `path`: what the header names (a directory would make the same
+/// program differ between machines).
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// For the header: where the motion and gripper configuration came from.
+fn configuration_source(choice: &Choice, config_path: Option<&Path>) -> String {
+    let file = config_path.map_or_else(String::new, file_name);
+    match choice.source {
+        Source::Recorded { with_file: false } => "as recorded in skills.json".to_string(),
+        Source::Recorded { with_file: true } if choice.overridden.is_empty() => {
+            format!("as recorded in skills.json (--config {file} agrees)")
+        }
+        Source::Recorded { with_file: true } => format!(
+            "as recorded in skills.json, overridden by --config {file} (--override-config): {}",
+            choice
+                .overridden
+                .iter()
+                .map(|d| d.field.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        Source::Defaults { with_file: false } => {
+            "the defaults (skills.json records no configuration)".to_string()
+        }
+        Source::Defaults { with_file: true } => {
+            format!("the defaults and --config {file} (skills.json records no configuration)")
+        }
+    }
 }
