@@ -9,7 +9,6 @@ use exec::robot_config::{Choice, Source};
 use skill::OrderedJson;
 use std::path::Path;
 
-#[allow(clippy::too_many_arguments)]
 pub fn run(
     skills_path: &Path,
     plan_path: &Path,
