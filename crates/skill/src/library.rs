@@ -21,6 +21,7 @@
 use crate::effects::ground_skill;
 use crate::error::{Context, Error};
 use crate::frame::{choose_frame, Branch, FrameAt};
+use crate::json::OrderedJson;
 use crate::lift::{lift, parameters, LiftedAtom, Parameter};
 use crate::segment::Demonstration;
 use geom::Pose;
@@ -31,8 +32,12 @@ use std::collections::{BTreeMap, BTreeSet};
 
 /// `"format"` of skills.json.
 pub const FORMAT: &str = "semskill-skills";
-/// `"version"` of skills.json.
-pub const VERSION: u32 = 1;
+/// `"version"` of skills.json: 2 adds the `drl` record. A library without the record is
+/// written as version 1, which is what it is: readers of version 1 use it correctly, while
+/// they would ignore a recorded wiring (an unknown field) and drive the wrong outputs.
+pub const VERSION: u32 = 2;
+/// The versions [`Library::from_json_str`] reads.
+pub const READABLE_VERSIONS: [u32; 2] = [1, 2];
 
 /// A pose as in recordings: position in metres, unit quaternion x, y, z, w.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -152,16 +157,36 @@ pub struct Pruned {
 }
 
 /// The library: skills in the order they were demonstrated.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Library {
     pub skills: Vec<Skill>,
     pub pruned: Vec<Pruned>,
+    /// The robot-side configuration (`[drl]`) the skills' code was generated with, so that a
+    /// task program drives the same wiring without being told again. This crate comes before
+    /// the robot-code crate and keeps the record as ordered JSON it does not interpret
+    /// (`exec::robot_config` gives it its type); `None` in libraries that record none.
+    pub drl: Option<OrderedJson>,
 }
 
-#[derive(Serialize, Deserialize)]
-struct LibraryFile {
-    format: String,
+/// Longest line the skills.json writer keeps on one line.
+const JSON_LINE_WIDTH: usize = 100;
+
+/// skills.json as written: the field order of the file.
+#[derive(Serialize)]
+struct LibraryFileOut<'a> {
+    format: &'static str,
     version: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    drl: Option<&'a OrderedJson>,
+    skills: &'a [Skill],
+    pruned: &'a [Pruned],
+}
+
+/// skills.json as read (unknown extra fields are ignored).
+#[derive(Deserialize)]
+struct LibraryFileIn {
+    #[serde(default)]
+    drl: Option<OrderedJson>,
     skills: Vec<Skill>,
     #[serde(default)]
     pruned: Vec<Pruned>,
@@ -433,21 +458,38 @@ impl Library {
         self.skills.iter().find(|s| s.name == name)
     }
 
-    /// skills.json text: pretty JSON, fields in a fixed order, a final newline.
-    pub fn to_json_string(&self) -> String {
-        let file = LibraryFile {
-            format: FORMAT.to_string(),
-            version: VERSION,
-            skills: self.skills.clone(),
-            pruned: self.pruned.clone(),
+    /// skills.json text: pretty JSON, fields in a fixed order (the structs' declaration
+    /// order, through serde), a final newline.
+    ///
+    /// A library that would not read back (see [`Library::validate`]; e.g. a non-finite
+    /// number, which JSON cannot hold) or a value serde cannot serialise is an error, never
+    /// an empty or partial text.
+    pub fn to_json_string(&self) -> Result<String, Error> {
+        self.validate()?;
+        self.check_drl()?;
+        let file = LibraryFileOut {
+            format: FORMAT,
+            version: if self.drl.is_some() { VERSION } else { 1 },
+            drl: self.drl.as_ref(),
+            skills: &self.skills,
+            pruned: &self.pruned,
         };
-        // Serialising plain structs of strings, numbers and vectors cannot fail.
-        let compact = serde_json::to_string(&file).unwrap_or_default();
-        let tree = parse_compact(compact.as_bytes(), &mut 0);
-        let mut text = String::new();
-        write_json(&mut text, &tree, 0, 0);
+        let tree = OrderedJson::from_serialize(&file).map_err(|e| Error::Library {
+            message: format!("cannot be written: {e}"),
+        })?;
+        let mut text = tree.pretty(JSON_LINE_WIDTH);
         text.push('\n');
-        text
+        Ok(text)
+    }
+
+    /// The `drl` record, when present, is an object (its fields are `exec`'s to check).
+    fn check_drl(&self) -> Result<(), Error> {
+        match &self.drl {
+            None | Some(OrderedJson::Object(_)) => Ok(()),
+            Some(other) => Err(Error::Library {
+                message: format!("drl: expected an object, found {}", other.compact()),
+            }),
+        }
     }
 
     /// Reads skills.json, checking format, version and internal consistency.
@@ -464,21 +506,30 @@ impl Library {
                 )))
             }
         }
-        match envelope.version {
-            Some(v) if v.as_u64() == Some(u64::from(VERSION)) => {}
-            other => {
-                return Err(lib_err(format!(
-                    "version: expected {VERSION}, found {}",
-                    other.map_or("nothing".to_string(), |v| v.to_string())
-                )))
-            }
+        let version = envelope
+            .version
+            .as_ref()
+            .and_then(serde_json::Value::as_u64);
+        if !READABLE_VERSIONS
+            .iter()
+            .any(|v| version == Some(u64::from(*v)))
+        {
+            return Err(lib_err(format!(
+                "version: expected {}, found {}",
+                READABLE_VERSIONS.map(|v| v.to_string()).join(" or "),
+                envelope
+                    .version
+                    .map_or("nothing".to_string(), |v| v.to_string())
+            )));
         }
-        let file: LibraryFile = serde_json::from_str(text).map_err(|e| lib_err(e.to_string()))?;
+        let file: LibraryFileIn = serde_json::from_str(text).map_err(|e| lib_err(e.to_string()))?;
         let lib = Library {
             skills: file.skills,
             pruned: file.pruned,
+            drl: file.drl,
         };
         lib.validate()?;
+        lib.check_drl()?;
         Ok(lib)
     }
 
@@ -576,122 +627,6 @@ impl Library {
             }
         }
         Ok(())
-    }
-}
-
-/// Longest line the JSON writer keeps on one line.
-const JSON_LINE_WIDTH: usize = 100;
-
-/// JSON as a tree that keeps key order (serde_json's `Value` sorts keys without a feature).
-enum Json {
-    Scalar(String),
-    Array(Vec<Json>),
-    Object(Vec<(String, Json)>),
-}
-
-/// Reads the compact text serde_json writes (no whitespace) into a [`Json`] tree.
-fn parse_compact(text: &[u8], pos: &mut usize) -> Json {
-    let at = |p: usize| text.get(p).copied().unwrap_or(b']');
-    match at(*pos) {
-        b'[' | b'{' => {
-            let object = at(*pos) == b'{';
-            let close = if object { b'}' } else { b']' };
-            *pos += 1;
-            let mut items = Vec::new();
-            let mut fields = Vec::new();
-            while *pos < text.len() && at(*pos) != close {
-                if object {
-                    let key = match parse_compact(text, pos) {
-                        Json::Scalar(k) => k,
-                        _ => String::new(),
-                    };
-                    *pos += 1; // ':'
-                    fields.push((key, parse_compact(text, pos)));
-                } else {
-                    items.push(parse_compact(text, pos));
-                }
-                if at(*pos) == b',' {
-                    *pos += 1;
-                }
-            }
-            *pos += 1;
-            if object {
-                Json::Object(fields)
-            } else {
-                Json::Array(items)
-            }
-        }
-        b'"' => {
-            let start = *pos;
-            *pos += 1;
-            while *pos < text.len() && at(*pos) != b'"' {
-                *pos += if at(*pos) == b'\\' { 2 } else { 1 };
-            }
-            *pos += 1;
-            Json::Scalar(String::from_utf8_lossy(&text[start..(*pos).min(text.len())]).into_owned())
-        }
-        _ => {
-            let start = *pos;
-            while *pos < text.len() && !matches!(at(*pos), b',' | b']' | b'}') {
-                *pos += 1;
-            }
-            Json::Scalar(String::from_utf8_lossy(&text[start..*pos]).into_owned())
-        }
-    }
-}
-
-/// One-line JSON with a space after `:` and `,`.
-fn compact_json(value: &Json) -> String {
-    match value {
-        Json::Scalar(s) => s.clone(),
-        Json::Array(items) => format!(
-            "[{}]",
-            items
-                .iter()
-                .map(compact_json)
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        Json::Object(fields) => format!(
-            "{{{}}}",
-            fields
-                .iter()
-                .map(|(k, v)| format!("{k}: {}", compact_json(v)))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-    }
-}
-
-/// Pretty JSON that keeps small values (atoms, poses, parameters) on one line. `used` is the
-/// width already taken on the current line (indentation and key).
-fn write_json(out: &mut String, value: &Json, indent: usize, used: usize) {
-    let compact = compact_json(value);
-    let pad = " ".repeat(indent + 2);
-    match value {
-        Json::Array(items) if used + compact.len() > JSON_LINE_WIDTH => {
-            out.push_str("[\n");
-            for (i, item) in items.iter().enumerate() {
-                out.push_str(&pad);
-                write_json(out, item, indent + 2, indent + 2);
-                out.push_str(if i + 1 < items.len() { ",\n" } else { "\n" });
-            }
-            out.push_str(&" ".repeat(indent));
-            out.push(']');
-        }
-        Json::Object(fields) if used + compact.len() > JSON_LINE_WIDTH => {
-            out.push_str("{\n");
-            for (i, (key, item)) in fields.iter().enumerate() {
-                out.push_str(&pad);
-                out.push_str(key);
-                out.push_str(": ");
-                write_json(out, item, indent + 2, indent + 2 + key.len() + 2);
-                out.push_str(if i + 1 < fields.len() { ",\n" } else { "\n" });
-            }
-            out.push_str(&" ".repeat(indent));
-            out.push('}');
-        }
-        _ => out.push_str(&compact),
     }
 }
 
@@ -829,14 +764,75 @@ mod tests {
         assert_eq!(lib.pruned.len(), 1);
 
         // skills.json round trip, hostile recording name included.
-        let text = lib.to_json_string();
+        let text = lib.to_json_string().expect("writes");
         assert_eq!(Library::from_json_str(&text).expect("round trip"), lib);
         assert_eq!(
             Library::from_json_str(&text)
                 .expect("round trip")
-                .to_json_string(),
+                .to_json_string()
+                .expect("writes"),
             text
         );
+    }
+
+    fn one_pick() -> Library {
+        let mut lib = Library::new();
+        lib.add(
+            learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &Vocabulary::table3())
+                .expect("pick"),
+        );
+        lib
+    }
+
+    #[test]
+    fn the_drl_record_round_trips_in_its_own_order_as_version_2() {
+        let mut lib = one_pick();
+        let plain = lib.to_json_string().expect("writes");
+        assert!(
+            plain.contains("\"version\": 1,") && !plain.contains("\"drl\""),
+            "{plain}"
+        );
+        // Field order as given (not sorted), nested objects, arrays, strings to escape.
+        let record = r#"{"z_last_alphabetically": 1.5, "gripper": {"output": 3, "valve": "bistable", "note": "a \"b\"\n"}, "park": [300.0, -0.0, 1e-7, 12, 0.1, 180.0]}"#;
+        lib.drl = Some(serde_json::from_str(record).expect("a record"));
+        let text = lib.to_json_string().expect("writes");
+        assert!(text.contains("\"version\": 2,"), "{text}");
+        let drl_at = text.find("\"drl\"").expect("drl written");
+        assert!(drl_at < text.find("\"skills\"").expect("skills"), "{text}");
+        assert!(
+            text.find("z_last_alphabetically") < text.find("\"gripper\""),
+            "order kept: {text}"
+        );
+        let back = Library::from_json_str(&text).expect("reads back");
+        assert_eq!(back, lib);
+        assert_eq!(back.to_json_string().expect("writes"), text);
+        let drl = back.drl.expect("record");
+        assert_eq!(drl.compact(), record);
+        assert_eq!(
+            drl.get("gripper").and_then(|g| g.get("output")),
+            Some(&OrderedJson::Number(3.into()))
+        );
+        // A record must be an object.
+        let bad = text.replacen(
+            &text[drl_at..text.find("\"skills\"").expect("skills")],
+            "\"drl\": 7,\n  ",
+            1,
+        );
+        let err = Library::from_json_str(&bad)
+            .expect_err("a number")
+            .to_string();
+        assert!(err.contains("drl: expected an object, found 7"), "{err}");
+        lib.drl = Some(OrderedJson::Array(Vec::new()));
+        assert!(lib.to_json_string().is_err());
+    }
+
+    #[test]
+    fn a_library_that_would_not_read_back_is_not_written() {
+        let mut lib = one_pick();
+        // JSON has no NaN: serde_json would print `null`, which no reader accepts.
+        lib.skills[0].duration_s = f64::NAN;
+        let err = lib.to_json_string().expect_err("non-finite").to_string();
+        assert!(err.contains("duration_s"), "{err}");
     }
 
     #[test]
@@ -949,10 +945,13 @@ mod tests {
         let v = Vocabulary::table3();
         let mut lib = Library::new();
         lib.add(learn_skill(&pick("c1", "spot_a", "c2", "spot_b"), &v).expect("pick"));
-        let good = lib.to_json_string();
+        let good = lib.to_json_string().expect("writes");
         let cases = [
             (good.replace("semskill-skills", "other"), "format"),
-            (good.replace("\"version\": 1", "\"version\": 2"), "version"),
+            (
+                good.replace("\"version\": 1", "\"version\": 3"),
+                "version: expected 1 or 2, found 3",
+            ),
             ("[1, 2".to_string(), "not a skill library"),
             (
                 good.replace("\"name\": \"pick\"", "\"name\": \"a\\\"); import os #\""),
