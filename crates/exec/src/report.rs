@@ -42,7 +42,8 @@ pub struct MissingSkills {
     pub kinds: Vec<String>,
     /// Problem ids `I_J`.
     pub problems: Vec<String>,
-    /// `27 problems need a skill that unstacks a cube: demonstrate it`.
+    /// `27 problems without a plan: no skill takes a cube off another cube: demonstrate
+    /// unstack` (the phrase `semskill plan` prints for the same cause).
     pub message: String,
 }
 
@@ -201,46 +202,19 @@ fn percent(part: usize, whole: usize) -> String {
     format!("{:.1} %", 100.0 * rate(part, whole))
 }
 
-/// What a skill of an atomic kind does, for "N problems need a skill that …".
-pub fn kind_phrase(kind: &str) -> &'static str {
-    match kind {
-        "pick" => "picks a cube up from a spot",
-        "place" => "places a held cube on a spot",
-        "stack" => "stacks a held cube on another",
-        "unstack" => "unstacks a cube",
-        _ => "does something no skill does",
-    }
-}
-
-/// [`kind_phrase`] after a plural subject ("skills that pick … and unstack …").
-fn kind_phrase_plural(kind: &str) -> String {
-    let phrase = kind_phrase(kind);
-    match phrase.split_once(' ') {
-        Some((verb, rest)) if verb.ends_with('s') => format!("{} {rest}", &verb[..verb.len() - 1]),
-        _ => phrase.to_string(),
-    }
-}
-
-/// `N problems need a skill that unstacks a cube: demonstrate it`.
-pub fn missing_message(count: usize, kinds: &[String]) -> String {
-    let noun = if count == 1 {
-        "problem needs"
-    } else {
-        "problems need"
-    };
-    match kinds {
-        [one] => format!(
-            "{count} {noun} a skill that {}: demonstrate it",
-            kind_phrase(one)
-        ),
-        many => format!(
-            "{count} {noun} skills that {}: demonstrate them",
-            many.iter()
-                .map(|k| kind_phrase_plural(k))
-                .collect::<Vec<_>>()
-                .join(" and ")
-        ),
-    }
+/// `N problems without a plan: no skill takes a cube off another cube: demonstrate unstack`;
+/// the words after the colon come from the phrase table `semskill plan` uses
+/// ([`skill::explain::Need`]), objects called `noun`.
+pub fn missing_message(count: usize, kinds: &[String], noun: &str) -> String {
+    let kinds: Vec<skill::SkillKind> = kinds
+        .iter()
+        .filter_map(|k| skill::explain::kind_named(k))
+        .collect();
+    let problems = if count == 1 { "problem" } else { "problems" };
+    format!(
+        "{count} {problems} without a plan: {}",
+        skill::explain::Need::all(&kinds, noun)
+    )
 }
 
 impl Report {
@@ -394,12 +368,12 @@ mod tests {
         assert_eq!(minutes_seconds(59.6), "1:00");
         assert_eq!(minutes_seconds(-3.0), "0:00");
         assert_eq!(
-            missing_message(27, &["unstack".to_string()]),
-            "27 problems need a skill that unstacks a cube: demonstrate it"
+            missing_message(27, &["unstack".to_string()], "cube"),
+            "27 problems without a plan: no skill takes a cube off another cube: demonstrate unstack"
         );
         assert_eq!(
-            missing_message(1, &["pick".to_string(), "stack".to_string()]),
-            "1 problem needs skills that pick a cube up from a spot and stack a held cube on another: demonstrate them"
+            missing_message(1, &["stack".to_string(), "pick".to_string()], "block"),
+            "1 problem without a plan: no skill lifts a block off a spot, and none puts a held block on another block: demonstrate pick and stack"
         );
         assert_eq!(rate(1, 0), 0.0);
         assert!((rate(419, 448) - 0.935).abs() < 1e-3);

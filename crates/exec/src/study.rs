@@ -398,8 +398,8 @@ fn plan_run(
         }
         Status::Unsolvable(explanation) => {
             row.status = "unsolvable".into();
-            row.unreachable_goals = explanation.unreachable_goals.clone();
-            row.explanation = explanation.text.clone();
+            row.unreachable_goals = explanation.unreachable_goals();
+            row.explanation = explanation.to_string();
             row.needs = diagnose_missing(taught, teacher, &sp.text, &file, donors, config)?
                 .into_iter()
                 .map(|k| kind_name(k).to_string())
@@ -725,6 +725,13 @@ fn assemble(
         });
     }
 
+    // What the cell's objects are called in messages (`cube`).
+    let noun = config
+        .cell
+        .config()
+        .objects
+        .first()
+        .map_or_else(|| "object".to_string(), |o| o.class.clone());
     let mut teachers = Vec::with_capacity(taught.len());
     for t in taught {
         let mine: Vec<&RunRow> = runs
@@ -766,7 +773,7 @@ fn assemble(
             missing_skills: by_needs
                 .into_iter()
                 .map(|(kinds, problems)| MissingSkills {
-                    message: missing_message(problems.len(), &kinds),
+                    message: missing_message(problems.len(), &kinds, &noun),
                     kinds,
                     problems,
                 })

@@ -212,12 +212,12 @@ fn a_reduced_study_reports_consistent_counts_and_names_the_missing_unstack() {
     assert_eq!(first.missing_skills[0].kinds, ["unstack"]);
     assert_eq!(
         first.missing_skills[0].message,
-        "2 problems need a skill that unstacks a cube: demonstrate it"
+        "2 problems without a plan: no skill takes a cube off another cube: demonstrate unstack"
     );
     assert_eq!(report.teachers[1].planned, 2);
     assert!(report
         .to_table()
-        .contains("need a skill that unstacks a cube"));
+        .contains("no skill takes a cube off another cube: demonstrate unstack"));
 
     // Files: per teacher, per problem, per plan.
     let paths: BTreeSet<PathBuf> = output.files.iter().map(|(p, _)| p.clone()).collect();

@@ -6,33 +6,23 @@
 //! (greedy join order: fully bound checks first, then the smallest index list). Static
 //! predicates (in no effect) are folded away. Negative preconditions and goals on fluents become
 //! complementary facts, then a grounded reachability pass prunes what the complements rule out.
-//! A goal atom that relaxed reachability rules out yields an `Explanation` at once.
+//! A goal atom that relaxed reachability rules out yields an `Explanation` at once (the chain
+//! behind it is built in `ground/unreachable.rs`). A deadline stops grounding part-way.
+
+mod unreachable;
 
 use std::collections::VecDeque;
-use std::fmt;
 
 use pddl::{Atom, Domain, Literal, Problem, Term, Type};
 
 use crate::error::Error;
+pub use crate::explain::Explanation;
+use crate::explain::{AtomRef, Cause, Reason, Why};
 use crate::fxhash::{FxHashMap, FxHashSet};
+use crate::search::{Deadline, Ticker};
 use crate::task::{Fact, FactId, Operator, Task};
 
 const UNBOUND: u32 = u32::MAX;
-
-/// Why a task has no plan, in words a teacher can act on.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Explanation {
-    /// Goal atoms that can never hold, printed as `(pred a b)`; empty when search proved it.
-    pub unreachable_goals: Vec<String>,
-    /// One paragraph per reason, human readable.
-    pub text: String,
-}
-
-impl fmt::Display for Explanation {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.text)
-    }
-}
 
 /// The result of grounding: a task to search, or a proof by relaxed reachability that none is
 /// needed.
@@ -45,10 +35,26 @@ pub enum Grounded {
 
 /// Grounds `problem` against `domain`. Errors are bad input (unknown names, wrong arities).
 pub fn ground(domain: &Domain, problem: &Problem) -> Result<Grounded, Error> {
+    match ground_by(domain, problem, Deadline::NONE)? {
+        Some(grounded) => Ok(grounded),
+        None => unreachable!("grounding stops only at a deadline"),
+    }
+}
+
+/// [`ground`] until `deadline`: `None` if it passed first (nothing else is left behind).
+pub fn ground_by(
+    domain: &Domain,
+    problem: &Problem,
+    deadline: Deadline,
+) -> Result<Option<Grounded>, Error> {
     let norm = Normalised::new(domain, problem)?;
-    let mut explorer = Explorer::new(&norm);
+    let ticker = Ticker::new(deadline);
+    let mut explorer = Explorer::new(&norm, &ticker);
     explorer.run();
-    build_task(&norm, &explorer)
+    if ticker.passed() {
+        return Ok(None);
+    }
+    build_task(&norm, &explorer, &ticker)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -468,34 +474,15 @@ impl Normalised {
         })
     }
 
-    fn atom_text(&self, pred: u32, args: &[u32]) -> String {
-        let mut s = format!("({}", self.predicate_names[pred as usize]);
-        for &a in args {
-            s.push(' ');
-            s.push_str(&self.object_names[a as usize]);
+    fn atom_ref(&self, pred: u32, args: &[u32]) -> AtomRef {
+        AtomRef {
+            predicate: self.predicate_names[pred as usize].clone(),
+            args: args
+                .iter()
+                .map(|&a| crate::explain::Arg::Object(self.object_names[a as usize].clone()))
+                .collect(),
+            negated: false,
         }
-        s.push(')');
-        s
-    }
-
-    /// A schema atom under a partial binding: bound variables print as objects.
-    fn satom_text(&self, schema: &Schema, atom: &SAtom, binding: &[u32]) -> String {
-        let mut s = format!("({}", self.predicate_names[atom.pred as usize]);
-        for t in &atom.args {
-            s.push(' ');
-            match *t {
-                STerm::Obj(o) => s.push_str(&self.object_names[o as usize]),
-                STerm::Var(v) if binding[v as usize] != UNBOUND => {
-                    s.push_str(&self.object_names[binding[v as usize] as usize])
-                }
-                STerm::Var(v) => {
-                    s.push('?');
-                    s.push_str(&schema.param_names[v as usize]);
-                }
-            }
-        }
-        s.push(')');
-        s
     }
 }
 
@@ -554,6 +541,8 @@ impl Relation {
 
 struct Explorer<'n> {
     norm: &'n Normalised,
+    /// Checked in the fixpoint and in every join: a huge task stops at the deadline.
+    ticker: &'n Ticker,
     relations: Vec<Relation>,
     queue: VecDeque<(u32, u32)>,
     /// Per fluent predicate: (schema, precondition index) pairs it triggers.
@@ -564,7 +553,7 @@ struct Explorer<'n> {
 }
 
 impl<'n> Explorer<'n> {
-    fn new(norm: &'n Normalised) -> Explorer<'n> {
+    fn new(norm: &'n Normalised, ticker: &'n Ticker) -> Explorer<'n> {
         let relations = norm
             .predicate_arity
             .iter()
@@ -580,6 +569,7 @@ impl<'n> Explorer<'n> {
         }
         Explorer {
             norm,
+            ticker,
             relations,
             queue: VecDeque::new(),
             triggers,
@@ -616,6 +606,9 @@ impl<'n> Explorer<'n> {
             }
         }
         while let Some((pred, id)) = self.queue.pop_front() {
+            if self.ticker.passed() {
+                return;
+            }
             let rel = &mut self.relations[pred as usize];
             debug_assert_eq!(rel.processed, id);
             rel.processed = id + 1;
@@ -673,6 +666,9 @@ impl<'n> Explorer<'n> {
         remaining: &mut Vec<usize>,
         out: &mut Vec<u32>,
     ) {
+        if self.ticker.passed() {
+            return;
+        }
         if remaining.is_empty() {
             self.enumerate_free(schema, binding, 0, out);
             return;
@@ -771,6 +767,9 @@ impl<'n> Explorer<'n> {
         from: usize,
         out: &mut Vec<u32>,
     ) {
+        if self.ticker.passed() {
+            return;
+        }
         let Some(v) = (from..binding.len()).find(|&v| binding[v] == UNBOUND) else {
             if self.constraints_hold(schema, binding) {
                 if binding.is_empty() {
@@ -862,36 +861,37 @@ fn bind_atom(schema: &Schema, atom: &SAtom, tuple: &[u32], binding: &mut [u32]) 
 // ---------------------------------------------------------------------------------------------
 // From reached atoms and actions to the dense task
 
-fn build_task(norm: &Normalised, ex: &Explorer<'_>) -> Result<Grounded, Error> {
+/// `None` when the deadline passed.
+fn build_task(
+    norm: &Normalised,
+    ex: &Explorer<'_>,
+    ticker: &Ticker,
+) -> Result<Option<Grounded>, Error> {
     if let Some(text) = &norm.goal_equalities_hold {
-        return Ok(Grounded::Unsolvable(Explanation {
-            unreachable_goals: Vec::new(),
-            text: text.clone(),
-        }));
+        return Ok(Some(Grounded::Unsolvable(Explanation {
+            causes: vec![Cause::FalseEquality(text.clone())],
+        })));
     }
     // Lifted goal check first: it gives the best explanations.
-    let mut unreachable = Vec::new();
-    let mut reasons = Vec::new();
+    let mut causes = Vec::new();
     for (positive, pred, args) in &norm.goal {
         let reached = ex.relations[*pred as usize].get(args).is_some();
         if *positive && !reached {
-            let text = norm.atom_text(*pred, args);
-            reasons.push(explain_atom(norm, ex, *pred, args, 0));
-            unreachable.push(text);
+            causes.push(Cause::Unreachable(unreachable::explain_goal(
+                norm, ex, *pred, args,
+            )));
         } else if !*positive && norm.is_static[*pred as usize] && reached {
-            let text = norm.atom_text(*pred, args);
-            reasons.push(format!(
-                "goal (not {text}) is unreachable: {text} holds initially and no action changes `{}`",
-                norm.predicate_names[*pred as usize]
-            ));
-            unreachable.push(format!("(not {text})"));
+            causes.push(Cause::Unreachable(Why {
+                atom: AtomRef {
+                    negated: true,
+                    ..norm.atom_ref(*pred, args)
+                },
+                reason: Reason::NeverDeleted,
+            }));
         }
     }
-    if !unreachable.is_empty() {
-        return Ok(Grounded::Unsolvable(Explanation {
-            unreachable_goals: unreachable,
-            text: reasons.join("\n"),
-        }));
+    if !causes.is_empty() {
+        return Ok(Some(Grounded::Unsolvable(Explanation { causes })));
     }
 
     // Dense ids for reached fluent atoms: offset per predicate plus tuple index.
@@ -938,6 +938,9 @@ fn build_task(norm: &Normalised, ex: &Explorer<'_>) -> Result<Grounded, Error> {
     let mut raw_ops = Vec::with_capacity(ex.ops.len());
     let mut buf = Vec::new();
     'ops: for (s, binding) in &ex.ops {
+        if ticker.passed() {
+            return Ok(None);
+        }
         let schema = &norm.schemas[*s as usize];
         let mut op = RawOp {
             schema: *s,
@@ -1139,27 +1142,27 @@ fn build_task(norm: &Normalised, ex: &Explorer<'_>) -> Result<Grounded, Error> {
         .filter(|&g| !reached[g as usize])
         .collect();
     if !unreached_goals.is_empty() {
-        let mut names = Vec::new();
-        let mut reasons = Vec::new();
-        for g in unreached_goals {
-            let f = &fact_of[g as usize];
-            let atom = norm.atom_text(f.predicate, &f.args);
-            if f.negated {
-                names.push(format!("(not {atom})"));
-                reasons.push(format!(
-                    "goal atom (not {atom}) is unreachable: {atom} holds initially and no reachable action deletes it"
-                ));
-            } else {
-                names.push(atom.clone());
-                reasons.push(format!(
-                    "goal atom {atom} is unreachable: every action that adds it needs a negative precondition that can never hold"
-                ));
-            }
-        }
-        return Ok(Grounded::Unsolvable(Explanation {
-            unreachable_goals: names,
-            text: reasons.join("\n"),
-        }));
+        let causes = unreached_goals
+            .into_iter()
+            .map(|g| {
+                let f = &fact_of[g as usize];
+                Cause::Unreachable(Why {
+                    atom: AtomRef {
+                        negated: f.negated,
+                        ..norm.atom_ref(f.predicate, &f.args)
+                    },
+                    reason: if f.negated {
+                        Reason::NeverDeleted
+                    } else {
+                        Reason::NegativeNeverHolds
+                    },
+                })
+            })
+            .collect();
+        return Ok(Some(Grounded::Unsolvable(Explanation { causes })));
+    }
+    if ticker.passed() {
+        return Ok(None);
     }
 
     // Canonical dense ids: reached facts sorted by (predicate, args, negated); operators sorted
@@ -1210,136 +1213,5 @@ fn build_task(norm: &Normalised, ex: &Explorer<'_>) -> Result<Grounded, Error> {
         init,
         goal: map_list(&goal),
     };
-    Ok(Grounded::Task(task))
-}
-
-// ---------------------------------------------------------------------------------------------
-// Explanations
-
-/// Why the ground atom `pred(args)` is never reached; follows failing preconditions a few
-/// levels down so that a teacher sees which demonstration is missing.
-fn explain_atom(
-    norm: &Normalised,
-    ex: &Explorer<'_>,
-    pred: u32,
-    args: &[u32],
-    depth: usize,
-) -> String {
-    let atom = norm.atom_text(pred, args);
-    let pname = &norm.predicate_names[pred as usize];
-    let head = if depth == 0 {
-        format!("goal atom {atom} is unreachable: ")
-    } else {
-        format!("{atom} is unreachable: ")
-    };
-    if norm.is_static[pred as usize] {
-        return format!("{head}it is false initially and no action changes `{pname}`");
-    }
-    let mut why = Vec::new();
-    for schema in &norm.schemas {
-        for e in schema.add.iter().filter(|e| e.pred == pred) {
-            let mut binding = vec![UNBOUND; schema.param_names.len()];
-            let mut mismatch = None;
-            for (t, &o) in e.args.iter().zip(args) {
-                match *t {
-                    STerm::Obj(c) if c != o => {
-                        mismatch = Some(format!(
-                            "action `{}` adds `{pname}` only with {} where the goal has {}",
-                            schema.name,
-                            norm.object_names[c as usize],
-                            norm.object_names[o as usize]
-                        ));
-                    }
-                    STerm::Obj(_) => {}
-                    STerm::Var(v) => {
-                        let b = &mut binding[v as usize];
-                        if *b != UNBOUND && *b != o {
-                            mismatch = Some(format!(
-                                "action `{}` adds `{pname}` only with equal arguments",
-                                schema.name
-                            ));
-                        } else if !schema.param_allowed[v as usize][o as usize] {
-                            let types: Vec<&str> = norm.object_types[o as usize]
-                                .iter()
-                                .map(|&t| norm.type_names[t as usize].as_str())
-                                .collect();
-                            mismatch = Some(format!(
-                                "action `{}` cannot take {} (of type {}) as ?{}",
-                                schema.name,
-                                norm.object_names[o as usize],
-                                if types.is_empty() {
-                                    "object".to_string()
-                                } else {
-                                    types.join(", ")
-                                },
-                                schema.param_names[v as usize]
-                            ));
-                        } else {
-                            *b = o;
-                        }
-                    }
-                }
-            }
-            if let Some(m) = mismatch {
-                why.push(m);
-                continue;
-            }
-            let failing = schema
-                .pos
-                .iter()
-                .find(|p| !any_match(ex, schema, p, &binding));
-            match failing {
-                Some(p) => {
-                    let text = norm.satom_text(schema, p, &binding);
-                    let ground: Option<Vec<u32>> =
-                        p.args.iter().map(|t| bound_value(*t, &binding)).collect();
-                    let deeper = match ground {
-                        Some(g) if depth < 2 && !norm.is_static[p.pred as usize] => {
-                            format!(" ({})", explain_atom(norm, ex, p.pred, &g, depth + 1))
-                        }
-                        _ if norm.is_static[p.pred as usize] => {
-                            format!(
-                                " (no action changes `{}`)",
-                                norm.predicate_names[p.pred as usize]
-                            )
-                        }
-                        _ if !norm
-                            .schemas
-                            .iter()
-                            .any(|s| s.add.iter().any(|e| e.pred == p.pred)) =>
-                        {
-                            format!(
-                                " (no action adds `{}`)",
-                                norm.predicate_names[p.pred as usize]
-                            )
-                        }
-                        _ => String::new(),
-                    };
-                    why.push(format!(
-                        "action `{}` adds it but needs {text}, which never holds{deeper}",
-                        schema.name
-                    ));
-                }
-                None => why.push(format!(
-                    "action `{}` adds it but its preconditions never hold together",
-                    schema.name
-                )),
-            }
-        }
-    }
-    if why.is_empty() {
-        format!("{head}no action adds `{pname}`")
-    } else {
-        format!("{head}{}", why.join("; "))
-    }
-}
-
-/// Whether some reached atom matches `atom` under the partial `binding` (types respected).
-fn any_match(ex: &Explorer<'_>, schema: &Schema, atom: &SAtom, binding: &[u32]) -> bool {
-    let rel = &ex.relations[atom.pred as usize];
-    let mut scratch = binding.to_vec();
-    (0..rel.len()).any(|i| {
-        scratch.copy_from_slice(binding);
-        bind_atom(schema, atom, rel.tuple(i), &mut scratch)
-    })
+    Ok(Some(Grounded::Task(task)))
 }

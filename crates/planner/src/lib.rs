@@ -7,6 +7,7 @@
 
 pub mod bench;
 pub mod error;
+pub mod explain;
 mod fxhash;
 pub mod ground;
 pub mod heuristic;
@@ -21,5 +22,7 @@ pub mod validate;
 
 pub use error::Error;
 pub use ground::{ground, Explanation, Grounded};
-pub use search::{Limit, Outcome, SearchLimits, SearchStats};
-pub use solve::{solve, Engine, Options, Planner, Solution, Status, Timings};
+pub use search::{Deadline, Limit, Outcome, SearchLimits, SearchStats};
+pub use solve::{
+    solve, solve_by, Engine, Improvement, Options, Phase, Planner, Solution, Status, Timings,
+};

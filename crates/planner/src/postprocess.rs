@@ -1,15 +1,26 @@
 //! Plan post-processing: cut state loops, then greedy action elimination (Nakhost & Müller
 //! 2010): drop an action, also drop later actions that no longer apply, keep the shorter plan
-//! if it still reaches the goal. Quadratic in plan length, cheap next to search.
+//! if it still reaches the goal. Quadratic in plan length, cheap next to search; a deadline
+//! stops the elimination with the shortest plan found so far.
 
 use crate::fxhash::FxHashMap;
+use crate::search::Deadline;
 use crate::state::{apply_into, is_goal, pack, test};
 use crate::task::{OpId, Task};
 
 /// A plan no longer than `plan` that still reaches the goal (`plan` must be valid).
 pub fn improve(task: &Task, plan: &[OpId]) -> Vec<OpId> {
+    improve_by(task, plan, Deadline::NONE).0
+}
+
+/// [`improve`] until `deadline`: the plan, and whether the deadline cut the work short (the
+/// plan is then valid, but possibly longer than without a deadline).
+pub fn improve_by(task: &Task, plan: &[OpId], deadline: Deadline) -> (Vec<OpId>, bool) {
+    if deadline.passed() {
+        return (plan.to_vec(), true);
+    }
     let plan = remove_loops(task, plan);
-    eliminate_actions(task, plan)
+    eliminate_actions_by(task, plan, deadline)
 }
 
 fn states_along(task: &Task, plan: &[OpId]) -> Vec<Vec<u64>> {
@@ -45,11 +56,20 @@ pub fn remove_loops(task: &Task, plan: &[OpId]) -> Vec<OpId> {
 }
 
 /// Greedy action elimination.
-pub fn eliminate_actions(task: &Task, mut plan: Vec<OpId>) -> Vec<OpId> {
+pub fn eliminate_actions(task: &Task, plan: Vec<OpId>) -> Vec<OpId> {
+    eliminate_actions_by(task, plan, Deadline::NONE).0
+}
+
+/// Greedy action elimination until `deadline` (each kept plan is valid, so stopping anywhere
+/// keeps a valid plan); true if the deadline stopped it.
+fn eliminate_actions_by(task: &Task, mut plan: Vec<OpId>, deadline: Deadline) -> (Vec<OpId>, bool) {
     let words = crate::state::words_for(task.num_facts());
     let mut i = 0;
     let mut next = Vec::with_capacity(words);
     while i < plan.len() {
+        if deadline.passed() {
+            return (plan, true);
+        }
         // State before step i.
         let mut state = pack(&task.init, words);
         for &op in &plan[..i] {
@@ -71,5 +91,5 @@ pub fn eliminate_actions(task: &Task, mut plan: Vec<OpId>) -> Vec<OpId> {
             i += 1;
         }
     }
-    plan
+    (plan, false)
 }

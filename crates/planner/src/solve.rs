@@ -1,19 +1,25 @@
 //! The top-level API: ground, search with a configuration chosen by name, post-process, and
 //! return the plan with statistics and phase timings.
 //!
-//! Timings use `std::time::Instant`; they are reported, never used in decisions.
+//! One deadline bounds a whole call: grounding, search and post-processing each get what the
+//! earlier phases left. A plan found before the deadline is returned even if the deadline
+//! passes during post-processing (the best plan so far; `Solution::improvement` says the pass
+//! was cut short). Timings use `std::time::Instant`; they are reported, never used in decisions.
 
+use std::fmt;
 use std::time::{Duration, Instant};
 
 use pddl::{Domain, Problem};
 
 use crate::error::Error;
-use crate::ground::{ground, Explanation, Grounded};
+use crate::explain::{self, Cause, Explanation};
+use crate::ground::{ground_by, Grounded};
 use crate::heuristic::{self, RelaxedHeuristic, RelaxedKind};
 use crate::plan::{Plan, PlanStep};
 use crate::postprocess;
 use crate::search::{
-    self, EhcResult, GreedyConfig, LamaConfig, Limit, Outcome, SearchLimits, SearchStats,
+    self, Budget, Cheaper, Deadline, EhcResult, GreedyConfig, LamaConfig, Limit, Outcome,
+    SearchLimits, SearchStats,
 };
 
 /// Bound on one breadth-first phase of enforced hill-climbing before falling back.
@@ -69,6 +75,39 @@ pub enum Status {
     LimitReached(Limit),
 }
 
+/// The phase a limit stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    Grounding,
+    Search,
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Phase::Grounding => "grounding",
+            Phase::Search => "search",
+        })
+    }
+}
+
+/// What the post-processing of a satisficing plan did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Improvement {
+    /// No plan, or a configuration without post-processing.
+    #[default]
+    NotRun,
+    /// The search's plan of `from` steps became `to` steps.
+    Done { from: usize, to: usize },
+    /// `limit` (the deadline, or memory) stopped the pass: the best plan it had then is kept,
+    /// `to` steps of the search's `from`.
+    CutShort {
+        from: usize,
+        to: usize,
+        limit: Limit,
+    },
+}
+
 /// The result of `solve` / `Planner::solve`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Solution {
@@ -78,6 +117,9 @@ pub struct Solution {
     /// Grounded task size (0 when grounding already proved the task unsolvable).
     pub num_facts: usize,
     pub num_operators: usize,
+    pub improvement: Improvement,
+    /// The phase a limit stopped (`Status::LimitReached` only).
+    pub stopped_in: Option<Phase>,
 }
 
 impl Solution {
@@ -199,9 +241,10 @@ impl Planner {
 
     /// Searches a grounded task; plans are post-processed for satisficing configurations.
     pub fn search(&self, task: &Task, limits: SearchLimits) -> Outcome {
-        match self.search_raw(task, limits) {
+        let budget = Budget::new(limits, Instant::now(), Deadline::NONE);
+        match self.search_by(task, budget) {
             Outcome::Plan(plan, stats) if self.postprocess => {
-                Outcome::Plan(self.improve(task, &plan, limits), stats)
+                Outcome::Plan(self.improve(task, &plan, budget).0, stats)
             }
             other => other,
         }
@@ -209,54 +252,72 @@ impl Planner {
 
     /// The post-processing of satisficing plans: redundant actions removed, then, on small
     /// tasks, an A* with LM-cut for a strictly shorter plan within a fixed evaluation budget
-    /// (greedy search finds long detours on tabletop tasks: 14 steps where 8 do).
-    fn improve(&self, task: &Task, plan: &[OpId], limits: SearchLimits) -> Vec<OpId> {
-        let plan = postprocess::improve(task, plan);
+    /// (greedy search finds long detours on tabletop tasks: 14 steps where 8 do). The
+    /// deadline stops either step with the best plan so far.
+    fn improve(&self, task: &Task, plan: &[OpId], budget: Budget) -> (Vec<OpId>, Improvement) {
+        let from = plan.len();
+        let (plan, cut) = postprocess::improve_by(task, plan, budget.deadline);
+        let done = |plan: Vec<OpId>| {
+            let to = plan.len();
+            (plan, Improvement::Done { from, to })
+        };
+        if cut {
+            let to = plan.len();
+            return (
+                plan,
+                Improvement::CutShort {
+                    from,
+                    to,
+                    limit: Limit::Time,
+                },
+            );
+        }
         if plan.len() < 2 || task.num_operators() > IMPROVE_MAX_OPERATORS {
-            return plan;
+            return done(plan);
         }
         let Some(mut h) = heuristic::by_name("lmcut", task) else {
-            return plan;
+            return done(plan);
         };
         let bound = u32::try_from(plan.len()).unwrap_or(u32::MAX);
-        match search::astar_cheaper_than(task, h.as_mut(), limits, bound, IMPROVE_EVALUATIONS) {
-            Some(shorter) => shorter,
-            None => plan,
+        match search::astar_cheaper_than(task, h.as_mut(), budget, bound, IMPROVE_EVALUATIONS) {
+            Cheaper::Found(shorter) => done(shorter),
+            Cheaper::NoneCheaper | Cheaper::BudgetSpent => done(plan),
+            Cheaper::Stopped(limit) => {
+                let to = plan.len();
+                (plan, Improvement::CutShort { from, to, limit })
+            }
         }
     }
 
     /// Searches a grounded task without post-processing the plan.
     pub fn search_raw(&self, task: &Task, limits: SearchLimits) -> Outcome {
+        self.search_by(task, Budget::new(limits, Instant::now(), Deadline::NONE))
+    }
+
+    /// Searches a grounded task within `budget`, without post-processing.
+    fn search_by(&self, task: &Task, budget: Budget) -> Outcome {
         let Some(mut h) = heuristic::by_name(self.heuristic, task) else {
             unreachable!("configurations name built-in heuristics")
         };
         match self.search {
-            SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, limits),
-            SearchKind::Lama(config) => search::lama(task, config, limits),
-            SearchKind::Astar => search::astar(task, h.as_mut(), limits),
+            SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, budget),
+            SearchKind::Lama(config) => search::lama(task, config, budget),
+            SearchKind::Astar => search::astar(task, h.as_mut(), budget),
             SearchKind::EhcThenGreedy(config) => {
-                // The clock is read for the time limit only.
-                let start = Instant::now();
                 let mut ff = RelaxedHeuristic::new(task, RelaxedKind::Ff);
                 let mut stats = SearchStats::default();
-                match search::ehc(task, &mut ff, limits, EHC_PHASE_STATES, &mut stats) {
+                match search::ehc(task, &mut ff, budget, EHC_PHASE_STATES, &mut stats) {
                     EhcResult::Plan(plan) => Outcome::Plan(plan, stats),
                     EhcResult::DeadEnd => Outcome::Unsolvable(
                         Explanation {
-                            unreachable_goals: Vec::new(),
-                            text: "no plan exists: the goal is relaxed-unreachable from the initial state".into(),
+                            causes: vec![Cause::RelaxedDeadEnd],
                         },
                         stats,
                     ),
                     EhcResult::LimitReached(l) => Outcome::LimitReached(l, stats),
                     EhcResult::Failed => {
-                        let rest = SearchLimits {
-                            time_limit: limits
-                                .time_limit
-                                .map(|t| t.saturating_sub(start.elapsed())),
-                            memory_limit_bytes: limits.memory_limit_bytes,
-                        };
-                        let outcome = search::greedy(task, h.as_mut(), config, rest);
+                        // The same deadline: greedy search gets what EHC left.
+                        let outcome = search::greedy(task, h.as_mut(), config, budget);
                         let mut total = stats;
                         total.absorb(outcome.stats());
                         match outcome {
@@ -270,47 +331,87 @@ impl Planner {
         }
     }
 
-    /// Grounds and solves; errors are bad input only.
+    /// Grounds and solves; errors are bad input only. `limits.time_limit` counts from now.
     pub fn solve(
         &self,
         domain: &Domain,
         problem: &Problem,
         limits: SearchLimits,
     ) -> Result<Solution, Error> {
+        self.solve_by(domain, problem, limits, Deadline::NONE)
+    }
+
+    /// [`Planner::solve`], also bounded by `deadline` (a command's, set when it started):
+    /// every phase stops at the earlier of the two. A deadline passed during grounding or
+    /// search gives `Status::LimitReached`; during post-processing, the plan found so far.
+    pub fn solve_by(
+        &self,
+        domain: &Domain,
+        problem: &Problem,
+        limits: SearchLimits,
+        deadline: Deadline,
+    ) -> Result<Solution, Error> {
         let t0 = Instant::now();
-        let grounded = ground(domain, problem)?;
+        let budget = Budget::new(limits, t0, deadline);
+        let grounded = ground_by(domain, problem, budget.deadline)?;
         let mut timings = Timings {
             ground: t0.elapsed(),
             ..Timings::default()
         };
+        let unsolved = |status, stopped_in, timings| Solution {
+            status,
+            stats: SearchStats::default(),
+            timings,
+            num_facts: 0,
+            num_operators: 0,
+            improvement: Improvement::NotRun,
+            stopped_in,
+        };
         let task = match grounded {
-            Grounded::Task(task) => task,
-            Grounded::Unsolvable(explanation) => {
-                return Ok(Solution {
-                    status: Status::Unsolvable(explanation),
-                    stats: SearchStats::default(),
+            Some(Grounded::Task(task)) => task,
+            Some(Grounded::Unsolvable(explanation)) => {
+                return Ok(unsolved(Status::Unsolvable(explanation), None, timings))
+            }
+            None => {
+                return Ok(unsolved(
+                    Status::LimitReached(Limit::Time),
+                    Some(Phase::Grounding),
                     timings,
-                    num_facts: 0,
-                    num_operators: 0,
-                })
+                ))
             }
         };
         let t1 = Instant::now();
-        let outcome = self.search_raw(&task, limits);
+        let outcome = self.search_by(&task, budget);
         timings.search = t1.elapsed();
+        let mut improvement = Improvement::NotRun;
+        let mut stopped_in = None;
         let (status, stats) = match outcome {
             Outcome::Plan(ops, stats) => {
                 let t2 = Instant::now();
                 let ops = if self.postprocess {
-                    self.improve(&task, &ops, limits)
+                    let (ops, done) = self.improve(&task, &ops, budget);
+                    improvement = done;
+                    ops
                 } else {
                     ops
                 };
                 timings.postprocess = t2.elapsed();
                 (Status::Solved(to_plan(&task, &ops)), stats)
             }
-            Outcome::Unsolvable(e, stats) => (Status::Unsolvable(e), stats),
-            Outcome::LimitReached(l, stats) => (Status::LimitReached(l), stats),
+            Outcome::Unsolvable(mut e, stats) => {
+                // Search proved it; look for the cause a person can act on (bounded by the
+                // same deadline; past it, the proof stands without the cause).
+                let t2 = Instant::now();
+                let consumed = explain::consumed(&task, budget);
+                e.causes
+                    .splice(0..0, consumed.into_iter().map(Cause::Consumed));
+                timings.postprocess = t2.elapsed();
+                (Status::Unsolvable(e), stats)
+            }
+            Outcome::LimitReached(l, stats) => {
+                stopped_in = Some(Phase::Search);
+                (Status::LimitReached(l), stats)
+            }
         };
         Ok(Solution {
             status,
@@ -318,13 +419,25 @@ impl Planner {
             timings,
             num_facts: task.num_facts(),
             num_operators: task.num_operators(),
+            improvement,
+            stopped_in,
         })
     }
 }
 
 /// Grounds and solves `problem` with the default configuration of `options.engine`.
 pub fn solve(domain: &Domain, problem: &Problem, options: &Options) -> Result<Solution, Error> {
-    Planner::for_engine(options.engine).solve(domain, problem, options.limits)
+    solve_by(domain, problem, options, Deadline::NONE)
+}
+
+/// [`solve`], also bounded by `deadline` (see [`Planner::solve_by`]).
+pub fn solve_by(
+    domain: &Domain,
+    problem: &Problem,
+    options: &Options,
+    deadline: Deadline,
+) -> Result<Solution, Error> {
+    Planner::for_engine(options.engine).solve_by(domain, problem, options.limits, deadline)
 }
 
 /// Names a grounded plan as `(action arg …)` steps.

@@ -95,14 +95,11 @@ fn learned_domain_without_a_pick_skill_is_explained() {
         panic!("{:?}", solution.status)
     };
     assert!(why
-        .unreachable_goals
+        .unreachable_goals()
         .contains(&"(is_stacked_on cube_red cube_green)".to_string()));
-    assert!(why.text.contains("is_holding"), "{}", why.text);
-    assert!(
-        why.text.contains("no action adds `is_holding`"),
-        "{}",
-        why.text
-    );
+    let text = why.to_string();
+    assert!(text.contains("is_holding"), "{text}");
+    assert!(text.contains("no action adds `is_holding`"), "{text}");
     assert_eq!(solution.stats.expanded, 0, "decided at grounding");
 }
 
@@ -124,12 +121,11 @@ fn goal_on_a_predicate_no_action_adds_is_explained() {
     let Status::Unsolvable(why) = &solution.status else {
         panic!("{:?}", solution.status)
     };
-    assert_eq!(why.unreachable_goals, vec!["(is_painted)".to_string()]);
+    assert_eq!(why.unreachable_goals(), vec!["(is_painted)".to_string()]);
+    let text = why.to_string();
     assert!(
-        why.text
-            .contains("false initially and no action changes `is_painted`"),
-        "{}",
-        why.text
+        text.contains("false initially and no action changes `is_painted`"),
+        "{text}"
     );
 }
 

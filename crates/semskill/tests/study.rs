@@ -14,10 +14,8 @@ fn a_two_teacher_study_writes_its_directory_and_a_versioned_report() {
         text.contains("planned") && text.contains("#1") && text.contains("#2"),
         "{text}"
     );
-    assert!(
-        text.contains("need a skill that unstacks a cube: demonstrate it"),
-        "{text}"
-    );
+    let phrase = "no skill takes a cube off another cube: demonstrate unstack";
+    assert!(text.contains(phrase), "{text}");
     // Not a terminal: one plain progress line per phase.
     assert!(
         stderr(&out).contains("planning done (4)"),
@@ -64,6 +62,13 @@ fn a_two_teacher_study_writes_its_directory_and_a_versioned_report() {
     assert_eq!(
         unsolvable.status.code(),
         Some(11),
+        "{}",
+        stderr(&unsolvable)
+    );
+    // The planner names the same cause in the same words as the study's report (teacher #1
+    // never demonstrated unstack).
+    assert!(
+        stderr(&unsolvable).contains(&format!("semskill: unsolvable: {phrase}\n")),
         "{}",
         stderr(&unsolvable)
     );
@@ -298,7 +303,7 @@ fn the_full_study_meets_the_protocols_expectations() {
     assert_eq!(first["planned"], 56 - need_unstack.len());
     assert_eq!(first["executed"], first["planned"]);
     let message = format!(
-        "{} problems need a skill that unstacks a cube: demonstrate it",
+        "{} problems without a plan: no skill takes a cube off another cube: demonstrate unstack",
         need_unstack.len()
     );
     assert_eq!(missing[0]["message"], message.as_str());

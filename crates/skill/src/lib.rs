@@ -8,6 +8,7 @@
 pub mod domain;
 pub mod effects;
 pub mod error;
+pub mod explain;
 pub mod frame;
 pub mod library;
 pub mod lift;

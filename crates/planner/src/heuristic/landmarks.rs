@@ -381,7 +381,7 @@ mod tests {
         let p = pddl::parse_problem(problem, "p.pddl").expect("problem parses");
         match ground(&d, &p).expect("grounds") {
             Grounded::Task(t) => t,
-            Grounded::Unsolvable(e) => panic!("fixture unsolvable: {}", e.text),
+            Grounded::Unsolvable(e) => panic!("fixture unsolvable: {e}"),
         }
     }
 

@@ -6,11 +6,11 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use super::greedy::extract;
-use super::{exhausted, LimitGuard, Outcome, SearchLimits, SearchStats};
+use super::{exhausted, Budget, Limit, LimitGuard, Outcome, SearchStats};
 use crate::heuristic::Heuristic;
 use crate::state::{apply_into, is_goal, pack, StateRegistry};
 use crate::succgen::SuccessorGenerator;
-use crate::task::Task;
+use crate::task::{OpId, Task};
 
 const NONE: u32 = u32::MAX;
 const UNKNOWN: u32 = u32::MAX;
@@ -19,24 +19,37 @@ const DEAD: u32 = u32::MAX - 1;
 /// (f, h, insertion counter, state, g at insertion): ties on f go to lower h, then FIFO.
 type Entry = (u32, u32, u64, u32, u32);
 
-pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, limits: SearchLimits) -> Outcome {
-    astar_core(task, heuristic, limits, None, None)
+pub fn astar(task: &Task, heuristic: &mut dyn Heuristic, budget: Budget) -> Outcome {
+    astar_core(task, heuristic, budget, None, None)
 }
 
-/// A plan strictly cheaper than `bound` by A*, or `None` if there is none or if finding one
-/// takes more than `max_evaluations` heuristic evaluations (or a limit is reached): the
-/// improvement step after a satisficing plan. The evaluation budget, not the clock, decides,
-/// so the result is the same on every machine.
+/// How the search for a cheaper plan ended.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Cheaper {
+    Found(Vec<OpId>),
+    /// A* proved that no plan is cheaper than the bound.
+    NoneCheaper,
+    /// The evaluation budget was spent first.
+    BudgetSpent,
+    /// The deadline (or the memory limit) stopped it first.
+    Stopped(Limit),
+}
+
+/// A plan strictly cheaper than `bound` by A*, within `max_evaluations` heuristic
+/// evaluations: the improvement step after a satisficing plan. The evaluation budget, not the
+/// clock, decides, so the result is the same on every machine unless the deadline stops it.
 pub fn astar_cheaper_than(
     task: &Task,
     heuristic: &mut dyn Heuristic,
-    limits: SearchLimits,
+    budget: Budget,
     bound: u32,
     max_evaluations: u64,
-) -> Option<Vec<u32>> {
-    match astar_core(task, heuristic, limits, Some(bound), Some(max_evaluations)) {
-        Outcome::Plan(plan, _) => Some(plan),
-        _ => None,
+) -> Cheaper {
+    match astar_core(task, heuristic, budget, Some(bound), Some(max_evaluations)) {
+        Outcome::Plan(plan, _) => Cheaper::Found(plan),
+        Outcome::Unsolvable(..) => Cheaper::NoneCheaper,
+        Outcome::LimitReached(Limit::Time, _) if !budget.deadline.passed() => Cheaper::BudgetSpent,
+        Outcome::LimitReached(limit, _) => Cheaper::Stopped(limit),
     }
 }
 
@@ -45,7 +58,7 @@ pub fn astar_cheaper_than(
 fn astar_core(
     task: &Task,
     heuristic: &mut dyn Heuristic,
-    limits: SearchLimits,
+    budget: Budget,
     bound: Option<u32>,
     max_evaluations: Option<u64>,
 ) -> Outcome {
@@ -59,7 +72,7 @@ fn astar_core(
     let mut open: BinaryHeap<Reverse<Entry>> = BinaryHeap::new();
     let mut counter = 0u64;
     let mut stats = SearchStats::default();
-    let mut guard = LimitGuard::new(limits);
+    let mut guard = LimitGuard::new(budget);
     let mut applicable = Vec::new();
     let mut succ = Vec::with_capacity(registry.words());
 
@@ -84,7 +97,7 @@ fn astar_core(
     };
     while let Some(Reverse((_, _, _, sid, g_at))) = open.pop() {
         if max_evaluations.is_some_and(|max| stats.evaluated > max) {
-            return Outcome::LimitReached(super::Limit::Time, stats);
+            return Outcome::LimitReached(Limit::Time, stats);
         }
         if let Some(limit) = guard.check(|| bytes(&registry, open.len(), g.len())) {
             stats.peak_states = registry.len() as u64;

@@ -3,7 +3,7 @@
 //! commit to it, repeat. Incomplete: when a breadth-first phase fails or grows too big, the
 //! caller falls back to a complete search.
 
-use super::{Limit, LimitGuard, SearchLimits, SearchStats};
+use super::{Budget, Limit, LimitGuard, SearchStats};
 use crate::heuristic::{Heuristic, RelaxedHeuristic};
 use crate::state::{apply_into, is_goal, pack, StateRegistry};
 use crate::succgen::SuccessorGenerator;
@@ -23,14 +23,14 @@ pub enum EhcResult {
 pub fn ehc(
     task: &Task,
     ff: &mut RelaxedHeuristic<'_>,
-    limits: SearchLimits,
+    budget: Budget,
     max_phase_states: usize,
     stats: &mut SearchStats,
 ) -> EhcResult {
     let succgen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(task.num_facts());
     let mut visited: Vec<u32> = Vec::new(); // phase stamp per state
-    let mut guard = LimitGuard::new(limits);
+    let mut guard = LimitGuard::new(budget);
     let mut applicable = Vec::new();
     let mut helpful = Vec::new();
     let mut succ = Vec::with_capacity(registry.words());

@@ -3,7 +3,7 @@
 //! evaluation, h_FF and boost 1000 this is Fast Downward's lama-first minus landmarks.
 
 use super::open::{BucketQueue, TypeBuckets};
-use super::{exhausted, LimitGuard, Outcome, SearchLimits, SearchStats};
+use super::{exhausted, Budget, LimitGuard, Outcome, SearchStats};
 use crate::heuristic::Heuristic;
 use crate::state::{apply_into, is_goal, pack, StateRegistry};
 use crate::succgen::SuccessorGenerator;
@@ -78,7 +78,7 @@ pub fn greedy(
     task: &Task,
     heuristic: &mut dyn Heuristic,
     config: GreedyConfig,
-    limits: SearchLimits,
+    budget: Budget,
 ) -> Outcome {
     let succgen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(task.num_facts());
@@ -94,7 +94,7 @@ pub fn greedy(
     };
     let mut depth: Vec<u32> = Vec::new();
     let mut stats = SearchStats::default();
-    let mut guard = LimitGuard::new(limits);
+    let mut guard = LimitGuard::new(budget);
     let mut applicable = Vec::new();
     let mut preferred = Vec::new();
     let mut is_preferred = vec![0u32; task.num_operators()];

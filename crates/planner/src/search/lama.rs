@@ -4,7 +4,7 @@
 
 use super::greedy::extract;
 use super::open::BucketQueue;
-use super::{exhausted, LimitGuard, Outcome, SearchLimits, SearchStats};
+use super::{exhausted, Budget, LimitGuard, Outcome, SearchStats};
 use crate::heuristic::{Heuristic, LandmarkCount, RelaxedHeuristic, RelaxedKind};
 use crate::state::{apply_into, is_goal, pack, StateRegistry};
 use crate::succgen::SuccessorGenerator;
@@ -51,7 +51,7 @@ impl Queues {
 }
 
 /// Runs lama-first's search from the initial state of `task`.
-pub fn lama(task: &Task, config: LamaConfig, limits: SearchLimits) -> Outcome {
+pub fn lama(task: &Task, config: LamaConfig, budget: Budget) -> Outcome {
     let succgen = SuccessorGenerator::new(task);
     let mut ff = RelaxedHeuristic::new(task, RelaxedKind::Ff);
     let mut lm = LandmarkCount::new(task);
@@ -68,7 +68,7 @@ pub fn lama(task: &Task, config: LamaConfig, limits: SearchLimits) -> Outcome {
         priority: [0; 4],
     };
     let mut stats = SearchStats::default();
-    let mut guard = LimitGuard::new(limits);
+    let mut guard = LimitGuard::new(budget);
     let mut applicable = Vec::new();
     let mut preferred = Vec::new();
     let mut lm_preferred = Vec::new();

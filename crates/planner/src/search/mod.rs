@@ -4,8 +4,9 @@
 //! `lama` (lazy greedy with h_FF and landmark-count h_LM in alternation: lama-first),
 //! `astar` (with an admissible heuristic: optimal under unit costs).
 //!
-//! The clock is read only to enforce `SearchLimits`; decisions never depend on it, so a search
-//! that finishes within its limits returns the same plan every time.
+//! The clock is read only to enforce the deadline (`Deadline`, from `--time-limit`); decisions
+//! never depend on it, so a search that finishes before its deadline returns the same plan
+//! every time.
 
 mod astar;
 mod ehc;
@@ -13,21 +14,115 @@ mod greedy;
 mod lama;
 mod open;
 
-pub use astar::{astar, astar_cheaper_than};
+pub use astar::{astar, astar_cheaper_than, Cheaper};
 pub use ehc::{ehc, EhcResult};
 pub use greedy::{greedy, GreedyConfig};
 pub use lama::{lama, LamaConfig};
 
+use std::cell::Cell;
 use std::time::{Duration, Instant};
 
-use crate::ground::Explanation;
+use crate::explain::{Cause, Explanation};
 use crate::task::OpId;
 
-/// Resource limits for one search.
+/// Resource limits of one planner call: the time limit counts from the call.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SearchLimits {
     pub time_limit: Option<Duration>,
     pub memory_limit_bytes: Option<usize>,
+}
+
+/// The instant by which a command must be done (none: no time limit). One deadline is
+/// computed when a command starts and passed through every phase (parsing, grounding, search,
+/// post-processing), so that each phase gets what the earlier ones left, not a fresh limit.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Deadline(Option<Instant>);
+
+impl Deadline {
+    /// No deadline.
+    pub const NONE: Deadline = Deadline(None);
+
+    pub fn at(instant: Instant) -> Deadline {
+        Deadline(Some(instant))
+    }
+
+    /// `limit` after `start`; none without a limit (or past what `Instant` can represent).
+    pub fn after(start: Instant, limit: Option<Duration>) -> Deadline {
+        Deadline(limit.and_then(|l| start.checked_add(l)))
+    }
+
+    /// The earlier of two deadlines.
+    pub fn min(self, other: Deadline) -> Deadline {
+        match (self.0, other.0) {
+            (Some(a), Some(b)) => Deadline(Some(a.min(b))),
+            (a, b) => Deadline(a.or(b)),
+        }
+    }
+
+    pub fn instant(self) -> Option<Instant> {
+        self.0
+    }
+
+    /// Whether the deadline has passed (reads the clock only when there is one).
+    pub fn passed(self) -> bool {
+        self.0.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// A deadline checked from hot loops: the clock is read once every 1024 calls, and once
+/// passed it stays passed (so that every level of a recursion unwinds).
+pub(crate) struct Ticker {
+    deadline: Deadline,
+    calls: Cell<u32>,
+    passed: Cell<bool>,
+}
+
+impl Ticker {
+    pub(crate) fn new(deadline: Deadline) -> Ticker {
+        Ticker {
+            deadline,
+            calls: Cell::new(0),
+            passed: Cell::new(deadline.passed()),
+        }
+    }
+
+    pub(crate) fn passed(&self) -> bool {
+        if self.passed.get() {
+            return true;
+        }
+        if self.deadline.instant().is_none() {
+            return false;
+        }
+        let n = self.calls.get().wrapping_add(1);
+        self.calls.set(n);
+        if n % 1024 == 0 && self.deadline.passed() {
+            self.passed.set(true);
+        }
+        self.passed.get()
+    }
+}
+
+/// What bounds one search: the deadline, memory and (for the searches the planner runs on
+/// its own account, such as the analysis of unsolvable tasks) a number of expansions.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Budget {
+    pub deadline: Deadline,
+    pub memory_limit_bytes: Option<usize>,
+    /// Limit checks (one per expansion; per generated successor in EHC) before giving up,
+    /// reported as `Limit::Time`: a count, not a time, so the outcome is the same on every
+    /// machine.
+    pub max_checks: Option<u64>,
+}
+
+impl Budget {
+    /// The budget of `limits` for a call that started at `start`, capped by `deadline`.
+    pub fn new(limits: SearchLimits, start: Instant, deadline: Deadline) -> Budget {
+        Budget {
+            deadline: Deadline::after(start, limits.time_limit).min(deadline),
+            memory_limit_bytes: limits.memory_limit_bytes,
+            max_checks: None,
+        }
+    }
 }
 
 /// Which limit stopped a search.
@@ -85,36 +180,42 @@ impl Outcome {
     }
 }
 
-/// Checks limits every few hundred calls (reading the clock is not free).
+/// Calls between two readings of the clock (and of the memory in use): an expansion costs
+/// microseconds (LM-cut on a small task: tens of them), a reading tens of nanoseconds.
+const CHECK_EVERY: u32 = 16;
+
+/// Checks limits every few calls (reading the clock is not free).
 pub(crate) struct LimitGuard {
-    limits: SearchLimits,
-    start: Option<Instant>,
+    budget: Budget,
     calls: u32,
+    total: u64,
 }
 
 impl LimitGuard {
-    pub(crate) fn new(limits: SearchLimits) -> LimitGuard {
+    pub(crate) fn new(budget: Budget) -> LimitGuard {
         LimitGuard {
-            limits,
-            start: limits.time_limit.map(|_| Instant::now()),
-            // The first call checks, so that a limit already exceeded stops search at once.
-            calls: 255,
+            budget,
+            // The first call checks, so that a deadline already passed stops search at once.
+            calls: CHECK_EVERY - 1,
+            total: 0,
         }
     }
 
     /// `bytes` is only evaluated when a memory limit is set and a check is due.
     pub(crate) fn check(&mut self, bytes: impl FnOnce() -> usize) -> Option<Limit> {
+        self.total += 1;
+        if self.budget.max_checks.is_some_and(|max| self.total > max) {
+            return Some(Limit::Time);
+        }
         self.calls += 1;
-        if self.calls < 256 {
+        if self.calls < CHECK_EVERY {
             return None;
         }
         self.calls = 0;
-        if let (Some(limit), Some(start)) = (self.limits.time_limit, self.start) {
-            if start.elapsed() >= limit {
-                return Some(Limit::Time);
-            }
+        if self.budget.deadline.passed() {
+            return Some(Limit::Time);
         }
-        if let Some(max) = self.limits.memory_limit_bytes {
+        if let Some(max) = self.budget.memory_limit_bytes {
             if bytes() >= max {
                 return Some(Limit::Memory);
             }
@@ -125,9 +226,6 @@ impl LimitGuard {
 
 pub(crate) fn exhausted(states: usize) -> Explanation {
     Explanation {
-        unreachable_goals: Vec::new(),
-        text: format!(
-            "no plan exists: search exhausted all {states} reachable states without reaching the goal"
-        ),
+        causes: vec![Cause::Exhausted { states }],
     }
 }

@@ -1,10 +1,15 @@
 //! `semskill plan`: parse, ground and search in process; the plan in the IPC format.
+//!
+//! `--time-limit` is one deadline from the command's start through parsing, grounding, search
+//! and the plan's improvement (docs/planner.md). An unsolvable task is explained in skills
+//! when the domain's predicates are the semantic network's, else in PDDL terms.
 
 use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
 use crate::fsutil::write_file_atomically;
-use planner::{Engine, Limit, Options, SearchLimits, Status};
+use planner::explain::{Arg, Explanation};
+use planner::{Deadline, Engine, Improvement, Limit, Options, SearchLimits, Status};
 use std::path::Path;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 /// Reads a domain and a problem checked against it (positions in every error).
 pub fn read_task(
@@ -29,6 +34,7 @@ pub fn run(
     time_limit_s: Option<f64>,
     memory_limit_mb: Option<u64>,
 ) -> CmdResult {
+    let started = Instant::now();
     let time_limit = match time_limit_s {
         Some(s) if !(s.is_finite() && s > 0.0) => {
             return Err(bad_input(format!(
@@ -43,7 +49,12 @@ pub fn run(
         Some(mb) => Some(usize::try_from(mb.saturating_mul(1 << 20)).unwrap_or(usize::MAX)),
         None => None,
     };
+    let deadline = Deadline::after(started, time_limit);
     let (domain, problem) = read_task(domain_path, problem_path)?;
+    if deadline.passed() {
+        eprintln!("semskill: stopped by the time limit while parsing");
+        return Ok(Code::LimitReached);
+    }
     let options = Options {
         engine: if optimal {
             Engine::Optimal
@@ -51,11 +62,12 @@ pub fn run(
             Engine::Satisficing
         },
         limits: SearchLimits {
-            time_limit,
+            // The deadline carries the time limit, counted from the command's start.
+            time_limit: None,
             memory_limit_bytes,
         },
     };
-    let solution = planner::solve(&domain, &problem, &options).or_bad_input()?;
+    let solution = planner::solve_by(&domain, &problem, &options, deadline).or_bad_input()?;
     match &solution.status {
         Status::Solved(plan) => {
             let text = planner::plan::format_plan(plan);
@@ -71,22 +83,72 @@ pub fn run(
                 solution.timings.ground.as_secs_f64() * 1e3,
                 solution.timings.search.as_secs_f64() * 1e3,
             );
+            if let Improvement::CutShort { from, to, limit } = solution.improvement {
+                eprintln!(
+                    "semskill: the {} cut the plan's improvement short: {to} step(s) kept of the search's {from}",
+                    limit_name(limit)
+                );
+            }
             Ok(Code::Success)
         }
         Status::Unsolvable(explanation) => {
-            eprintln!("semskill: unsolvable: {explanation}");
+            match in_skill_words(&domain, &problem, explanation) {
+                Some(need) => {
+                    eprintln!("semskill: unsolvable: {need}");
+                    for line in explanation.to_string().lines() {
+                        eprintln!("  {line}");
+                    }
+                }
+                None => eprintln!("semskill: unsolvable: {explanation}"),
+            }
             Ok(Code::Unsolvable)
         }
         Status::LimitReached(limit) => {
-            let which = match limit {
-                Limit::Time => "time limit",
-                Limit::Memory => "memory limit",
-            };
-            eprintln!(
-                "semskill: stopped by the {which} after {} state(s) expanded",
-                solution.stats.expanded
-            );
+            let which = limit_name(*limit);
+            match solution.stopped_in {
+                Some(planner::Phase::Grounding) => {
+                    eprintln!("semskill: stopped by the {which} while grounding")
+                }
+                _ => eprintln!(
+                    "semskill: stopped by the {which} after {} state(s) expanded",
+                    solution.stats.expanded
+                ),
+            }
             Ok(Code::LimitReached)
         }
     }
+}
+
+fn limit_name(limit: Limit) -> &'static str {
+    match limit {
+        Limit::Time => "time limit",
+        Limit::Memory => "memory limit",
+    }
+}
+
+/// What to demonstrate, when the domain is a learned one (its predicates are the semantic
+/// network's) and every cause the planner found is a skill's missing effect.
+fn in_skill_words(
+    domain: &pddl::Domain,
+    problem: &pddl::Problem,
+    explanation: &Explanation,
+) -> Option<skill::explain::Need> {
+    let lacks: Vec<skill::explain::Lack> = explanation
+        .lacks()
+        .into_iter()
+        .map(|l| skill::explain::Lack {
+            predicate: l.atom.predicate,
+            args: l
+                .atom
+                .args
+                .into_iter()
+                .map(|a| match a {
+                    Arg::Object(o) => Some(o),
+                    Arg::Var(_) => None,
+                })
+                .collect(),
+            adds: l.adds,
+        })
+        .collect();
+    skill::explain::need_in_task(domain, problem, &lacks)
 }
