@@ -1215,3 +1215,47 @@ fn build_task(
     };
     Ok(Some(Grounded::Task(task)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_huge_grounding_stops_at_the_deadline() {
+        // The transitive closure of a 60-cycle: 3,600 atoms and 216,000 joins to ground.
+        let domain = pddl::parse_domain(
+            "(define (domain closure) (:requirements :strips)
+              (:predicates (r ?x ?y) (never))
+              (:action link :parameters (?x ?y ?z) :precondition (and (r ?x ?y) (r ?y ?z))
+                :effect (r ?x ?z)))",
+            "closure.pddl",
+        )
+        .unwrap();
+        let n = 60;
+        let objects: Vec<String> = (0..n).map(|i| format!("o{i}")).collect();
+        let init: Vec<String> = (0..n)
+            .map(|i| format!("(r o{i} o{})", (i + 1) % n))
+            .collect();
+        let problem = pddl::parse_problem_for_domain(
+            &format!(
+                "(define (problem p) (:domain closure) (:objects {}) (:init {}) (:goal (never)))",
+                objects.join(" "),
+                init.join(" ")
+            ),
+            "p.pddl",
+            &domain,
+        )
+        .unwrap();
+        let passed = Deadline::at(std::time::Instant::now());
+        assert_eq!(ground_by(&domain, &problem, passed).unwrap(), None);
+        // Without one: grounding finishes and proves the goal unreachable.
+        let Some(Grounded::Unsolvable(e)) = ground_by(&domain, &problem, Deadline::NONE).unwrap()
+        else {
+            panic!("unsolvable")
+        };
+        assert_eq!(
+            e.to_string(),
+            "goal atom (never) is unreachable: it is false initially and no action changes `never`"
+        );
+    }
+}

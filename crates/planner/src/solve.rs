@@ -460,3 +460,119 @@ pub fn to_plan(task: &Task, ops: &[OpId]) -> Plan {
         .collect();
     Plan { steps }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ground::ground;
+
+    const LEARNED: &str = include_str!("../tests/fixtures/learned-domain.pddl");
+    const TOWER: &str = include_str!("../tests/fixtures/learned-tower.pddl");
+
+    fn tower() -> (Domain, Problem, Task) {
+        let domain = pddl::parse_domain(LEARNED, "learned-domain.pddl").expect("parses");
+        let problem =
+            pddl::parse_problem_for_domain(TOWER, "learned-tower.pddl", &domain).expect("parses");
+        let Ok(Grounded::Task(task)) = ground(&domain, &problem) else {
+            panic!("the tower task grounds")
+        };
+        (domain, problem, task)
+    }
+
+    fn passed() -> Deadline {
+        Deadline::at(Instant::now())
+    }
+
+    #[test]
+    fn a_deadline_passed_during_the_improvement_keeps_the_searchs_plan() {
+        let (_, _, task) = tower();
+        let planner = Planner::for_engine(Engine::Satisficing);
+        let Outcome::Plan(found, _) = planner.search_by(&task, Budget::default()) else {
+            panic!("the tower task is solvable")
+        };
+        // Greedy search takes a detour of 14 steps; the improvement finds 10.
+        assert_eq!(found.len(), 14);
+        let (plan, done) = planner.improve(&task, &found, Budget::default());
+        assert_eq!(
+            (plan.len(), done),
+            (10, Improvement::Done { from: 14, to: 10 })
+        );
+        assert!(task.plan_reaches_goal(&plan));
+        let cut = Budget {
+            deadline: passed(),
+            ..Budget::default()
+        };
+        let (plan, done) = planner.improve(&task, &found, cut);
+        assert_eq!(plan, found, "the unimproved plan");
+        assert_eq!(
+            done,
+            Improvement::CutShort {
+                from: 14,
+                to: 14,
+                limit: Limit::Time
+            }
+        );
+        // The A* pass alone stops at the deadline too.
+        let mut h = heuristic::by_name("lmcut", &task).expect("built in");
+        assert_eq!(
+            search::astar_cheaper_than(&task, h.as_mut(), cut, 14, IMPROVE_EVALUATIONS),
+            Cheaper::Stopped(Limit::Time)
+        );
+        assert!(matches!(
+            search::astar_cheaper_than(&task, h.as_mut(), Budget::default(), 14, IMPROVE_EVALUATIONS),
+            Cheaper::Found(p) if p.len() == 10
+        ));
+    }
+
+    #[test]
+    fn a_deadline_passed_before_a_plan_stops_with_the_phase_named() {
+        let (domain, problem, task) = tower();
+        for planner in [
+            Planner::for_engine(Engine::Satisficing),
+            Planner::for_engine(Engine::Optimal),
+        ] {
+            let s = planner
+                .solve_by(&domain, &problem, SearchLimits::default(), passed())
+                .expect("grounds");
+            assert_eq!(s.status, Status::LimitReached(Limit::Time));
+            assert_eq!(s.stopped_in, Some(Phase::Grounding));
+            assert_eq!(s.improvement, Improvement::NotRun);
+            // Search alone, with the deadline passed, stops before its first expansion.
+            let budget = Budget {
+                deadline: passed(),
+                ..Budget::default()
+            };
+            match planner.search_by(&task, budget) {
+                Outcome::LimitReached(Limit::Time, stats) => assert_eq!(stats.expanded, 0),
+                other => panic!("{other:?}"),
+            }
+        }
+        // Without a deadline: the same plan as always.
+        let s = solve_by(&domain, &problem, &Options::default(), Deadline::NONE).unwrap();
+        assert_eq!(s.plan().map(|p| p.steps.len()), Some(10));
+        assert_eq!(s.improvement, Improvement::Done { from: 14, to: 10 });
+    }
+
+    #[test]
+    fn deadlines_combine_to_the_earlier() {
+        let now = Instant::now();
+        let soon = Deadline::after(now, Some(Duration::from_secs(1)));
+        let later = Deadline::after(now, Some(Duration::from_secs(60)));
+        assert_eq!(soon.min(later), soon);
+        assert_eq!(later.min(soon), soon);
+        assert_eq!(Deadline::NONE.min(later), later);
+        assert_eq!(Deadline::after(now, None), Deadline::NONE);
+        assert!(!Deadline::NONE.passed());
+        assert!(passed().passed());
+        assert!(!later.passed());
+        let budget = Budget::new(
+            SearchLimits {
+                time_limit: Some(Duration::from_secs(60)),
+                memory_limit_bytes: None,
+            },
+            now,
+            soon,
+        );
+        assert_eq!(budget.deadline, soon);
+    }
+}
