@@ -180,9 +180,11 @@ impl Outcome {
     }
 }
 
-/// Calls between two readings of the clock (and of the memory in use): an expansion costs
-/// microseconds (LM-cut on a small task: tens of them), a reading tens of nanoseconds.
-const CHECK_EVERY: u32 = 16;
+/// Calls between two readings of the clock: an expansion costs microseconds (LM-cut on a
+/// small task: tens of them), a reading tens of nanoseconds.
+const CLOCK_EVERY: u32 = 16;
+/// Calls between two estimates of the memory in use (summing the open lists' buckets).
+const MEMORY_EVERY: u32 = 256;
 
 /// Checks limits every few calls (reading the clock is not free).
 pub(crate) struct LimitGuard {
@@ -195,8 +197,8 @@ impl LimitGuard {
     pub(crate) fn new(budget: Budget) -> LimitGuard {
         LimitGuard {
             budget,
-            // The first call checks, so that a deadline already passed stops search at once.
-            calls: CHECK_EVERY - 1,
+            // The first call checks, so that a limit already exceeded stops search at once.
+            calls: MEMORY_EVERY - 1,
             total: 0,
         }
     }
@@ -207,13 +209,15 @@ impl LimitGuard {
         if self.budget.max_checks.is_some_and(|max| self.total > max) {
             return Some(Limit::Time);
         }
-        self.calls += 1;
-        if self.calls < CHECK_EVERY {
+        self.calls = (self.calls + 1) % MEMORY_EVERY;
+        if self.calls % CLOCK_EVERY != 0 {
             return None;
         }
-        self.calls = 0;
         if self.budget.deadline.passed() {
             return Some(Limit::Time);
+        }
+        if self.calls != 0 {
+            return None;
         }
         if let Some(max) = self.budget.memory_limit_bytes {
             if bytes() >= max {
