@@ -212,6 +212,9 @@ pub struct SemanticNetwork {
     spots_everywhere: Vec<usize>,
     /// Ids that objects may not take (the gripper's and the spots').
     reserved_ids: HashSet<String, FixedState>,
+    /// The header's fixtures: object ids declared fixed, and classes declared fixed.
+    fixed_objects: BTreeSet<String>,
+    fixed_classes: BTreeSet<String>,
 
     objects: Vec<ObjectState>,
     object_index: FixedMap<String, usize>,
@@ -289,6 +292,13 @@ impl SemanticNetwork {
             spot_cells: FixedMap::default(),
             spots_everywhere: Vec::new(),
             reserved_ids,
+            fixed_objects: header.fixed_objects.clone(),
+            fixed_classes: header
+                .classes
+                .iter()
+                .filter(|(_, c)| c.fixed)
+                .map(|(name, _)| name.clone())
+                .collect(),
             objects: Vec::new(),
             object_index: FixedMap::default(),
             world_from_gripper: Pose::identity(),
@@ -733,7 +743,17 @@ impl SemanticNetwork {
                 triplets.insert(Triplet::unary(IS_CLEAR_FROM_TOP, &object.id));
             }
         }
-        Snapshot { nodes, triplets }
+        let fixed = self
+            .objects
+            .iter()
+            .filter(|o| self.fixed_objects.contains(&o.id) || self.fixed_classes.contains(&o.class))
+            .map(|o| o.id.clone())
+            .collect();
+        Snapshot {
+            nodes,
+            triplets,
+            fixed,
+        }
     }
 }
 
@@ -841,7 +861,10 @@ mod tests {
             size_m: [0.08, 0.08],
         };
         let mut classes = BTreeMap::new();
-        classes.insert("cube".to_string(), ClassDecl { size_m: [CUBE; 3] });
+        classes.insert("cube".to_string(), ClassDecl {
+                size_m: [CUBE; 3],
+                fixed: false,
+            });
         Header {
             gripper_id: "g".to_string(),
             spots: vec![
@@ -851,6 +874,7 @@ mod tests {
             ],
             classes,
             robot: None,
+            fixed_objects: Default::default(),
         }
     }
 
@@ -1421,6 +1445,7 @@ mod tests {
             spots: vec![],
             classes: BTreeMap::new(),
             robot: None,
+            fixed_objects: Default::default(),
         };
         let mut net = SemanticNetwork::new(&empty, &NetworkConfig::builtin());
         net.update(&frame(0, away(), true, vec![cube("x", 0.3, 0.0, 0.4)]));

@@ -46,6 +46,7 @@ pub fn synthetic_grid_scene(objects: usize) -> (Header, Frame) {
         "cube".to_string(),
         ClassDecl {
             size_m: [CUBE_M; 3],
+            fixed: false,
         },
     );
     let header = Header {
@@ -53,6 +54,7 @@ pub fn synthetic_grid_scene(objects: usize) -> (Header, Frame) {
         spots,
         classes,
         robot: None,
+        fixed_objects: Default::default(),
     };
     let frame = Frame {
         t: 0.0,

@@ -64,4 +64,7 @@ impl Triplet {
 pub struct Snapshot {
     pub nodes: BTreeMap<String, NodeInfo>,
     pub triplets: BTreeSet<Triplet>,
+    /// Object nodes that are fixtures (declared fixed in the recording header, by id or by
+    /// class): no plan may move them or put anything on them.
+    pub fixed: BTreeSet<String>,
 }

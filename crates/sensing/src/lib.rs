@@ -16,7 +16,7 @@ pub use reader::{read_scene, read_scene_from, FrameAt, RecordingReader};
 pub use writer::{frame_to_line, header_to_line, RecordingWriter};
 
 use geom::Pose;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The first line of a recording.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +29,17 @@ pub struct Header {
     pub classes: BTreeMap<String, ClassDecl>,
     /// Informative robot model name.
     pub robot: Option<String>,
+    /// Ids of objects declared fixed (`"objects": {"id": {"fixed": true}}`): fixtures that no
+    /// plan moves and nothing is put on. Objects of a fixed class are fixed too.
+    pub fixed_objects: BTreeSet<String>,
+}
+
+impl Header {
+    /// True when the object `id` of class `class` is a fixture: declared fixed by id, or of a
+    /// class declared fixed.
+    pub fn is_fixed(&self, id: &str, class: &str) -> bool {
+        self.fixed_objects.contains(id) || self.classes.get(class).is_some_and(|c| c.fixed)
+    }
 }
 
 /// A spot of the header: a pose on the table surface (z up) and a footprint.
@@ -45,6 +56,8 @@ pub struct SpotDecl {
 pub struct ClassDecl {
     /// Bounding-box size along the object's x, y, z axes, metres.
     pub size_m: [f64; 3],
+    /// Every object of this class is a fixture (`"fixed": true`; default false).
+    pub fixed: bool,
 }
 
 /// The teacher's buttons.

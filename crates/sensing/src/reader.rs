@@ -12,7 +12,7 @@ use crate::error::{Error, ErrorKind};
 use crate::{ClassDecl, Event, Frame, Header, ObjectObs, SpotDecl};
 use geom::Pose;
 use serde_json::{Map, Value};
-use std::collections::{BTreeMap, HashMap, HashSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
@@ -83,6 +83,7 @@ impl<R: BufRead> RecordingReader<R> {
                 spots: Vec::new(),
                 classes: BTreeMap::new(),
                 robot: None,
+                fixed_objects: BTreeSet::new(),
             },
             reserved_ids: HashMap::new(),
             object_classes: HashMap::new(),
@@ -502,7 +503,43 @@ fn parse_header(ctx: Ctx<'_>, value: &Value) -> Result<Header, Error> {
         let d = ctx.object(decl, &field, "an object")?;
         let size_field = format!("{field}.size");
         let size_m = ctx.positive_sizes::<3>(ctx.required(d, &field, "size")?, &size_field)?;
-        classes.insert(name.clone(), ClassDecl { size_m });
+        let fixed = match ctx.optional(d, "fixed") {
+            None => false,
+            Some(v) => ctx.boolean(v, &format!("{field}.fixed"))?,
+        };
+        classes.insert(name.clone(), ClassDecl { size_m, fixed });
+    }
+
+    // Optional per-object declarations (v1 files without them stay valid): only `fixed` today.
+    let mut fixed_objects = BTreeSet::new();
+    if let Some(value) = ctx.optional(obj, "objects") {
+        let objects = ctx.object(value, "objects", "an object")?;
+        for (id, decl) in objects {
+            let field = object_field(id);
+            if id.is_empty() {
+                return Err(ctx.err(&field, ErrorKind::InvalidValue, "empty id"));
+            }
+            if id == &gripper_id || spot_ids.contains(id.as_str()) {
+                return Err(ctx.err(
+                    &field,
+                    ErrorKind::DuplicateId,
+                    format!("object id {} is already the id of the gripper or a spot", quote(id)),
+                ));
+            }
+            let d = ctx.object(decl, &field, "an object")?;
+            if let Some(unknown) = d.keys().find(|k| k.as_str() != "fixed") {
+                return Err(ctx.err(
+                    &child(&field, unknown),
+                    ErrorKind::InvalidValue,
+                    "unknown field (an object declaration has only `fixed`)",
+                ));
+            }
+            if let Some(v) = ctx.optional(d, "fixed") {
+                if ctx.boolean(v, &child(&field, "fixed"))? {
+                    fixed_objects.insert(id.clone());
+                }
+            }
+        }
     }
 
     let robot = match ctx.optional(obj, "robot") {
@@ -514,7 +551,13 @@ fn parse_header(ctx: Ctx<'_>, value: &Value) -> Result<Header, Error> {
         spots,
         classes,
         robot,
+        fixed_objects,
     })
+}
+
+/// `objects.cube_red`, or `objects["odd id"]` when the id would make the path ambiguous.
+fn object_field(id: &str) -> String {
+    class_field(id).replacen("classes", "objects", 1)
 }
 
 /// `classes.cube`, or `classes["odd name"]` when the name would make the path ambiguous.

@@ -45,6 +45,7 @@ pub fn paper_cell_header() -> Header {
         "cube".to_string(),
         ClassDecl {
             size_m: [PAPER_CUBE_SIZE_M; 3],
+            fixed: false,
         },
     );
     Header {
@@ -52,6 +53,7 @@ pub fn paper_cell_header() -> Header {
         spots,
         classes,
         robot: Some("doosan-m0609".to_string()),
+        fixed_objects: Default::default(),
     }
 }
 
@@ -164,7 +166,7 @@ impl Script {
         let mut bodies: Vec<Body> = Vec::with_capacity(objects.len());
         for (id, class, world_from_object) in objects {
             let size_m = match header.classes.get(&class) {
-                Some(ClassDecl { size_m }) => *size_m,
+                Some(ClassDecl { size_m, .. }) => *size_m,
                 None => {
                     invalid.get_or_insert(SynthError::UndeclaredClass {
                         id: id.clone(),

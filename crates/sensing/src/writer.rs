@@ -40,9 +40,24 @@ pub fn header_to_line(header: &Header) -> String {
         push_str(&mut out, name);
         out.push_str(":{\"size\":");
         push_numbers(&mut out, &class.size_m);
+        if class.fixed {
+            out.push_str(",\"fixed\":true");
+        }
         out.push('}');
     }
     out.push('}');
+    // Written only when some object is declared fixed: other headers stay byte-identical.
+    if !header.fixed_objects.is_empty() {
+        out.push_str(",\"objects\":{");
+        for (i, id) in header.fixed_objects.iter().enumerate() {
+            if i > 0 {
+                out.push(',');
+            }
+            push_str(&mut out, id);
+            out.push_str(":{\"fixed\":true}");
+        }
+        out.push('}');
+    }
     if let Some(robot) = &header.robot {
         out.push_str(",\"robot\":");
         push_str(&mut out, robot);
@@ -153,8 +168,12 @@ mod tests {
                 world_from_spot: geom::pose_from_pq([0.45, -0.15, 0.0], [0.0, 0.0, 0.0, 1.0]),
                 size_m: [0.08, 0.08],
             }],
-            classes: [("cube".to_string(), ClassDecl { size_m: [0.05; 3] })].into(),
+            classes: [("cube".to_string(), ClassDecl {
+                    size_m: [0.05; 3],
+                    fixed: false,
+                })].into(),
             robot: Some("doosan-m0609".into()),
+            fixed_objects: Default::default(),
         };
         assert_eq!(
             header_to_line(&header),

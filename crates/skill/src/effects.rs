@@ -177,6 +177,7 @@ mod tests {
         prop::collection::btree_set(triplet_strategy(), 0..14).prop_map(|triplets| Snapshot {
             nodes: Default::default(),
             triplets,
+            fixed: Default::default(),
         })
     }
 

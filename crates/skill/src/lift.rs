@@ -242,6 +242,7 @@ mod tests {
         let mut s = Snapshot {
             nodes: Default::default(),
             triplets,
+            fixed: Default::default(),
         };
         for id in IDS {
             let (kind, class) = match id.as_bytes()[0] {

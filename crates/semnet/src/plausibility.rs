@@ -1,0 +1,389 @@
+//! Physical plausibility of a perceived scene: every object rests on something, no two overlap.
+//!
+//! A scene (one frame) that a planning problem or a task program is built from must be a
+//! possible arrangement of rigid boxes on a table: a camera dropout under a tower, a marker
+//! read 120 mm too high or two ids for one cube would otherwise become a problem the robot
+//! cannot execute. The checks use the perceived poses (not the snapshot's support prior) with
+//! tolerances sized for the camera noise of docs/configuration.md: resting objects lie flat,
+//! so an object's height is its size along its most vertical axis, as the upright prior says.
+
+use crate::{NodeKind, Snapshot};
+use geom::Pose;
+use sensing::{Frame, Header, ObjectObs};
+use std::collections::BTreeSet;
+
+fn nalgebra_point(x: f64, y: f64, z: f64) -> geom::nalgebra::Point3<f64> {
+    geom::nalgebra::Point3::new(x, y, z)
+}
+
+/// `[plausibility]`: tolerances of the scene checks.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlausibilityConfig {
+    /// Height of the table surface in the world frame, metres (recordings put the origin on
+    /// it). Default 0.
+    pub table_z_m: f64,
+    /// How far an object's bottom may be from the surface it rests on (table, spot, or the top
+    /// of the object below), metres. One frame of an overhead ArUco camera at 1 m carries up
+    /// to ±10 mm of static depth bias per object and σ ≈ 5 mm of noise along the ray, so a
+    /// stacked pair differs by up to ±20 mm of bias plus σ ≈ 7 mm: 40 mm is the bias and 3σ,
+    /// still below the 50 mm of a cube left hovering one level up. Default 0.040.
+    pub height_tolerance_m: f64,
+    /// How far across the camera ray a position may be off, metres: an object counts as over
+    /// a support whose footprint, grown by this, holds its centre, and two objects overlap only
+    /// when their centres are closer than their footprints allow by more than this. Lateral
+    /// noise is 0.3 mm (bias ±1 mm), but a depth error along a slanted ray moves the centre
+    /// sideways too (≈ 4 mm for 25 mm at 0.15 m off-axis). Default 0.010.
+    pub lateral_tolerance_m: f64,
+}
+
+impl Default for PlausibilityConfig {
+    fn default() -> Self {
+        PlausibilityConfig {
+            table_z_m: 0.0,
+            height_tolerance_m: 0.040,
+            lateral_tolerance_m: 0.010,
+        }
+    }
+}
+
+/// Largest accepted tolerance, metres: a tolerance of a metre would accept any scene.
+pub const MAX_TOLERANCE_M: f64 = 0.5;
+
+impl PlausibilityConfig {
+    /// Checks the values: `(key, message)` for the first bad one.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if !self.table_z_m.is_finite() || self.table_z_m.abs() > 10.0 {
+            return Err((
+                "table_z_m",
+                format!(
+                    "must be a finite height within ±10 m, got {}",
+                    self.table_z_m
+                ),
+            ));
+        }
+        for (key, value) in [
+            ("height_tolerance_m", self.height_tolerance_m),
+            ("lateral_tolerance_m", self.lateral_tolerance_m),
+        ] {
+            if !(value.is_finite() && (0.0..=MAX_TOLERANCE_M).contains(&value)) {
+                return Err((
+                    key,
+                    format!("must be between 0 and {MAX_TOLERANCE_M} m, got {value}"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A perceived object as a box lying flat: centre, yaw frame and half sizes.
+struct Body<'a> {
+    id: &'a str,
+    class: &'a str,
+    world_from_object: Pose,
+    /// Half size along the object's axes.
+    half: [f64; 3],
+    /// Half extent along world z: half the size along the object's most vertical axis.
+    half_height: f64,
+    /// Index of that axis (the other two span the footprint).
+    up_axis: usize,
+}
+
+impl Body<'_> {
+    fn centre(&self) -> [f64; 3] {
+        let t = self.world_from_object.translation.vector;
+        [t.x, t.y, t.z]
+    }
+    fn bottom(&self) -> f64 {
+        self.centre()[2] - self.half_height
+    }
+    fn top(&self) -> f64 {
+        self.centre()[2] + self.half_height
+    }
+    /// Half sizes of the footprint (the two axes other than the vertical one).
+    fn footprint(&self) -> [f64; 2] {
+        let [a, b] = match self.up_axis {
+            0 => [1, 2],
+            1 => [0, 2],
+            _ => [0, 1],
+        };
+        [self.half[a], self.half[b]]
+    }
+    /// Whether the world point's horizontal position lies over this body's footprint, grown
+    /// by `margin`, in the body's own axes.
+    fn covers(&self, point: [f64; 3], margin: f64) -> bool {
+        let local = self.world_from_object.inverse_transform_point(&nalgebra_point(
+            point[0],
+            point[1],
+            self.centre()[2],
+        ));
+        let [a, b] = match self.up_axis {
+            0 => [1, 2],
+            1 => [0, 2],
+            _ => [0, 1],
+        };
+        let [ha, hb] = self.footprint();
+        local[a].abs() <= ha + margin && local[b].abs() <= hb + margin
+    }
+}
+
+fn body<'a>(header: &Header, object: &'a ObjectObs) -> Option<Body<'a>> {
+    let size = header.classes.get(&object.class)?.size_m;
+    let rotation = object.world_from_object.rotation.to_rotation_matrix();
+    let m = rotation.matrix();
+    // The object's axis most aligned with world z (the upright prior's choice).
+    let up_axis = (0..3)
+        .max_by(|&i, &j| m[(2, i)].abs().total_cmp(&m[(2, j)].abs()))
+        .unwrap_or(2);
+    let half = size.map(|s| s / 2.0);
+    Some(Body {
+        id: &object.id,
+        class: &object.class,
+        world_from_object: object.world_from_object,
+        half,
+        half_height: half[up_axis],
+        up_axis,
+    })
+}
+
+fn mm(metres: f64) -> String {
+    format!("{:.0}", metres * 1000.0)
+}
+
+/// The scene's first implausibility, as a sentence naming the object(s) (without the file
+/// name, which the caller prefixes), or `None` when the scene is a possible arrangement.
+///
+/// Held objects (`is_holding` in `snapshot`, the scene grounded through the network) need
+/// no support and are not checked for overlap: the gripper carries them.
+pub fn check_scene(
+    header: &Header,
+    frame: &Frame,
+    snapshot: &Snapshot,
+    config: &PlausibilityConfig,
+) -> Option<String> {
+    let held: BTreeSet<&str> = snapshot
+        .triplets
+        .iter()
+        .filter(|t| !t.is_unary() && snapshot.nodes.get(&t.from).map(|n| n.kind) == Some(NodeKind::Gripper))
+        .filter(|t| t.predicate == crate::network::IS_HOLDING)
+        .map(|t| t.to.as_str())
+        .collect();
+    let bodies: Vec<Body<'_>> = frame
+        .objects
+        .iter()
+        .filter(|o| !held.contains(o.id.as_str()))
+        .filter_map(|o| body(header, o))
+        .collect();
+    let tol_z = config.height_tolerance_m;
+    let tol_xy = config.lateral_tolerance_m;
+
+    // Overlap first: two ids for one cube would also make each look supported by the other.
+    for (i, a) in bodies.iter().enumerate() {
+        for b in &bodies[i + 1..] {
+            let (ca, cb) = (a.centre(), b.centre());
+            let horizontal = ((ca[0] - cb[0]).powi(2) + (ca[1] - cb[1]).powi(2)).sqrt();
+            let vertical = (ca[2] - cb[2]).abs();
+            // Footprints' inscribed circles: closer centres overlap at any yaw.
+            let min_half = |x: &Body<'_>| x.footprint()[0].min(x.footprint()[1]);
+            let allowed_horizontal = min_half(a) + min_half(b) - tol_xy;
+            let allowed_vertical = a.half_height + b.half_height - tol_z;
+            if horizontal < allowed_horizontal && vertical < allowed_vertical {
+                let distance = (horizontal.powi(2) + vertical.powi(2)).sqrt();
+                return Some(format!(
+                    "{} and {} overlap: their centres are {} mm apart ({} mm across, {} mm in \
+                     height), closer than a {} and a {} allow",
+                    a.id,
+                    b.id,
+                    mm(distance),
+                    mm(horizontal),
+                    mm(vertical),
+                    a.class,
+                    b.class
+                ));
+            }
+        }
+    }
+
+    for a in &bodies {
+        let bottom = a.bottom();
+        let centre = a.centre();
+        let on_table = (bottom - config.table_z_m).abs() <= tol_z;
+        let on_spot = header.spots.iter().any(|s| {
+            let local = s.world_from_spot.inverse_transform_point(&nalgebra_point(
+                centre[0], centre[1], centre[2],
+            ));
+            let surface = s.world_from_spot.translation.vector.z;
+            local.x.abs() <= s.size_m[0] / 2.0 + tol_xy
+                && local.y.abs() <= s.size_m[1] / 2.0 + tol_xy
+                && (bottom - surface).abs() <= tol_z
+        });
+        let on_object = bodies
+            .iter()
+            .any(|b| b.id != a.id && b.covers(centre, tol_xy) && (bottom - b.top()).abs() <= tol_z);
+        if on_table || on_spot || on_object {
+            continue;
+        }
+        if bottom < config.table_z_m {
+            return Some(format!(
+                "{} is {} mm below the table surface",
+                a.id,
+                mm(config.table_z_m - bottom)
+            ));
+        }
+        // The highest surface under it, to say how far it floats.
+        let below = bodies
+            .iter()
+            .filter(|b| b.id != a.id && b.covers(centre, tol_xy) && b.top() < bottom)
+            .max_by(|x, y| x.top().total_cmp(&y.top()));
+        return Some(match below {
+            Some(b) => format!(
+                "{} floats {} mm above {} with nothing between them",
+                a.id,
+                mm(bottom - b.top()),
+                b.id
+            ),
+            None => format!(
+                "{} floats {} mm above the table with nothing under it",
+                a.id,
+                mm(bottom - config.table_z_m)
+            ),
+        });
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{NetworkConfig, SemanticNetwork};
+    use sensing::{ClassDecl, SpotDecl};
+
+    fn header() -> Header {
+        Header {
+            gripper_id: "g".into(),
+            spots: vec![SpotDecl {
+                id: "spot_a".into(),
+                world_from_spot: Pose::translation(0.45, -0.15, 0.0),
+                size_m: [0.08, 0.08],
+            }],
+            classes: [(
+                "cube".to_string(),
+                ClassDecl {
+                    size_m: [0.05; 3],
+                    fixed: false,
+                },
+            )]
+            .into(),
+            robot: None,
+            fixed_objects: Default::default(),
+        }
+    }
+
+    fn frame(objects: &[(&str, [f64; 3])], closed: bool, gripper: [f64; 3]) -> Frame {
+        Frame {
+            t: 0.0,
+            world_from_gripper: Pose::translation(gripper[0], gripper[1], gripper[2]),
+            gripper_closed: closed,
+            objects: objects
+                .iter()
+                .map(|(id, p)| ObjectObs {
+                    id: id.to_string(),
+                    class: "cube".into(),
+                    world_from_object: Pose::translation(p[0], p[1], p[2]),
+                })
+                .collect(),
+            event: None,
+        }
+    }
+
+    fn check(frame: &Frame) -> Option<String> {
+        let header = header();
+        let mut network = SemanticNetwork::new(&header, &NetworkConfig::builtin());
+        network.update(frame);
+        check_scene(
+            &header,
+            frame,
+            &network.snapshot(),
+            &PlausibilityConfig::default(),
+        )
+    }
+
+    const AWAY: [f64; 3] = [0.3, -0.4, 0.3];
+
+    #[test]
+    fn a_tower_on_a_spot_and_a_cube_on_the_table_pass() {
+        let f = frame(
+            &[
+                ("a", [0.45, -0.15, 0.025]),
+                ("b", [0.451, -0.149, 0.080]),
+                ("c", [0.30, 0.20, 0.010]),
+            ],
+            false,
+            AWAY,
+        );
+        assert_eq!(check(&f), None);
+    }
+
+    #[test]
+    fn a_floating_cube_is_named_with_its_height() {
+        let f = frame(&[("a", [0.45, 0.15, 0.145])], false, AWAY);
+        assert_eq!(
+            check(&f).as_deref(),
+            Some("a floats 120 mm above the table with nothing under it")
+        );
+        let f = frame(
+            &[("a", [0.45, -0.15, 0.025]), ("b", [0.45, -0.15, 0.175])],
+            false,
+            AWAY,
+        );
+        assert_eq!(
+            check(&f).as_deref(),
+            Some("b floats 100 mm above a with nothing between them")
+        );
+        let f = frame(&[("a", [0.45, 0.15, -0.05])], false, AWAY);
+        assert_eq!(
+            check(&f).as_deref(),
+            Some("a is 75 mm below the table surface")
+        );
+    }
+
+    #[test]
+    fn two_cubes_at_one_pose_overlap() {
+        let f = frame(
+            &[("a", [0.45, -0.15, 0.025]), ("b", [0.45, -0.15, 0.025])],
+            false,
+            AWAY,
+        );
+        let text = check(&f).expect("overlap");
+        assert!(text.starts_with("a and b overlap: their centres are 0 mm apart"), "{text}");
+        // Side by side, touching: fine.
+        let f = frame(
+            &[("a", [0.45, -0.15, 0.025]), ("b", [0.45, -0.10, 0.025])],
+            false,
+            AWAY,
+        );
+        assert_eq!(check(&f), None);
+    }
+
+    #[test]
+    fn a_held_cube_needs_no_support() {
+        let f = frame(&[("a", [0.45, 0.15, 0.20])], true, [0.45, 0.15, 0.20]);
+        assert_eq!(check(&f), None);
+    }
+
+    #[test]
+    fn tolerances_are_validated() {
+        PlausibilityConfig::default().validate().unwrap();
+        let bad = PlausibilityConfig {
+            height_tolerance_m: -0.01,
+            ..PlausibilityConfig::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().0, "height_tolerance_m");
+        let bad = PlausibilityConfig {
+            table_z_m: f64::NAN,
+            ..PlausibilityConfig::default()
+        };
+        assert_eq!(bad.validate().unwrap_err().0, "table_z_m");
+    }
+}
