@@ -9,6 +9,7 @@ pub mod drl;
 pub mod error;
 pub mod ident;
 pub mod ir;
+pub mod limits;
 pub mod urscript;
 
 pub use controller::{Controller, ControllerEvent, RecordingController};

@@ -57,9 +57,11 @@ fn case_strategy() -> impl Strategy<Value = Case> {
                     (0..param_count).prop_map(Some),
                     (0..param_count).prop_map(Some),
                 ],
-                posx_strategy(800.0, -50.0, 400.0),
-                proptest::collection::vec(posx_strategy(800.0, -50.0, 400.0), param_count),
-                proptest::collection::vec((posx_strategy(900.0, 0.0, 700.0), any::<bool>()), 1..9),
+                // Within the M0609's 900 mm reach about the base at the origin, mostly:
+                // cases whose moves leave it are not emitted (see `in_reach`).
+                posx_strategy(400.0, -50.0, 300.0),
+                proptest::collection::vec(posx_strategy(400.0, -50.0, 300.0), param_count),
+                proptest::collection::vec((posx_strategy(450.0, 0.0, 450.0), any::<bool>()), 1..9),
                 any::<bool>(),
             )
         })
@@ -236,6 +238,18 @@ proptest! {
     #[test]
     fn replay_reproduces_the_demonstrated_waypoints(case in case_strategy()) {
         let with_transit = DrlConfig::default();
+        // The emitter refuses moves out of the robot's reach (tested in robotcode::limits);
+        // the replay property is about the programs it does emit.
+        let reach = with_transit.reach();
+        let skill = skill_of(&case);
+        prop_assume!(robotcode::limits::check_task(
+            std::slice::from_ref(&skill),
+            &[call_of(&case)],
+            with_transit.transit_height_m(),
+            &reach
+        )
+        .is_ok());
+        prop_assume!(robotcode::limits::check_skill_shape(&skill, with_transit.transit_height_m(), &reach).is_ok());
         prop_assert!(with_transit.transit_height_mm > 0.0);
         check_replay(&case, &with_transit)?;
         let without_transit = DrlConfig {

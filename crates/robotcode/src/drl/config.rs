@@ -7,7 +7,12 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::limits::{describe, describe_m, Reach, RobotModel};
 use crate::Error;
+
+/// Largest accepted distance of the robot base from the world origin, mm: a cell is a few
+/// metres across, and a bound keeps absurd numbers out of every later computation.
+pub const MAX_BASE_OFFSET_MM: f64 = 100_000.0;
 
 /// Flange (tool) digital outputs of a Doosan arm: 1…6.
 pub const TOOL_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=6;
@@ -40,6 +45,13 @@ pub struct DrlConfig {
     /// placed. Default: none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub park: Option<[f64; 6]>,
+    /// The robot model whose limits apply (docs/robot-limits.md): speeds and accelerations
+    /// above must stay within them, and every pose of a skill or task program within its
+    /// reach. Default `doosan-m0609`, the paper's arm (and the only model known).
+    pub robot: String,
+    /// Position of the robot base in the world frame, mm: the centre of the reach sphere.
+    /// Default the world origin (the paper's cell puts the base there).
+    pub robot_base_mm: [f64; 3],
 }
 
 /// The solenoid valve in front of a pneumatic gripper.
@@ -85,6 +97,8 @@ impl Default for DrlConfig {
             transit_height_mm: 250.0,
             gripper: GripperWiring::default(),
             park: None,
+            robot: crate::limits::DOOSAN_M0609.name.to_string(),
+            robot_base_mm: [0.0, 0.0, 0.0],
         }
     }
 }
@@ -121,13 +135,112 @@ fn positive(field: &str, value: f64, unit: &str) -> Result<(), Error> {
     }
 }
 
+/// A positive value that must not exceed the model's bound (`source`: datasheet or chosen).
+fn within(
+    field: &str,
+    value: f64,
+    unit: &str,
+    bound: f64,
+    what: &str,
+    model: &RobotModel,
+) -> Result<(), Error> {
+    positive(field, value, unit)?;
+    if value > bound {
+        return Err(config_error(
+            field,
+            format!(
+                "{} {unit} is beyond the {}'s {what} of {} {unit} (docs/robot-limits.md)",
+                describe(value),
+                model.name,
+                describe(bound)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 impl DrlConfig {
-    /// Checks every value against what the controller accepts, naming the field on error.
+    /// The declared robot's limits, if its model is known (always after [`Self::validate`]).
+    pub fn model(&self) -> Option<&'static RobotModel> {
+        crate::limits::model(&self.robot)
+    }
+
+    /// The declared robot's reach about its base (the M0609's when the model is unknown;
+    /// [`Self::validate`] refuses unknown models).
+    pub fn reach(&self) -> Reach {
+        Reach {
+            model: self.model().unwrap_or(&crate::limits::DOOSAN_M0609),
+            world_base_m: self.robot_base_mm.map(|v| v / 1000.0),
+        }
+    }
+
+    /// The transit height in metres, as the IR takes it.
+    pub fn transit_height_m(&self) -> f64 {
+        self.transit_height_mm / 1000.0
+    }
+
+    /// Checks every value against what the controller accepts and the declared robot can do,
+    /// naming the field on error.
     pub fn validate(&self) -> Result<(), Error> {
-        positive("linear_speed_mm_s", self.linear_speed_mm_s, "mm/s")?;
-        positive("angular_speed_deg_s", self.angular_speed_deg_s, "deg/s")?;
-        positive("linear_accel_mm_s2", self.linear_accel_mm_s2, "mm/s^2")?;
-        positive("angular_accel_deg_s2", self.angular_accel_deg_s2, "deg/s^2")?;
+        let model = self.model().ok_or_else(|| {
+            config_error(
+                "robot",
+                format!(
+                    "unknown robot model `{}`; known: {}",
+                    self.robot,
+                    crate::limits::MODELS
+                        .iter()
+                        .map(|m| m.name)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })?;
+        if self
+            .robot_base_mm
+            .iter()
+            .any(|v| !(v.is_finite() && v.abs() <= MAX_BASE_OFFSET_MM))
+        {
+            return Err(config_error(
+                "robot_base_mm",
+                format!(
+                    "must be three finite numbers within ±{MAX_BASE_OFFSET_MM} mm, got {:?}",
+                    self.robot_base_mm
+                ),
+            ));
+        }
+        within(
+            "linear_speed_mm_s",
+            self.linear_speed_mm_s,
+            "mm/s",
+            model.max_tcp_speed_mm_s,
+            "maximum TCP speed",
+            model,
+        )?;
+        within(
+            "angular_speed_deg_s",
+            self.angular_speed_deg_s,
+            "deg/s",
+            model.max_angular_speed_deg_s,
+            "angular TCP speed bound",
+            model,
+        )?;
+        within(
+            "linear_accel_mm_s2",
+            self.linear_accel_mm_s2,
+            "mm/s^2",
+            model.max_tcp_accel_mm_s2,
+            "TCP acceleration bound",
+            model,
+        )?;
+        within(
+            "angular_accel_deg_s2",
+            self.angular_accel_deg_s2,
+            "deg/s^2",
+            model.max_angular_accel_deg_s2,
+            "angular TCP acceleration bound",
+            model,
+        )?;
         if !(self.transit_height_mm.is_finite() && self.transit_height_mm >= 0.0) {
             return Err(config_error(
                 "transit_height_mm",
@@ -137,11 +250,41 @@ impl DrlConfig {
                 ),
             ));
         }
+        // Skill frames (spots, objects) sit on the table, so a transit pose is at least the
+        // transit height above the table; the precise check per pose is at learn and program
+        // time (crate::limits).
+        let reach = self.reach();
+        let lowest_transit_m = self.transit_height_m() - reach.world_base_m[2];
+        if lowest_transit_m > model.reach_m {
+            return Err(config_error(
+                "transit_height_mm",
+                format!(
+                    "a transit pose {} above the table is out of reach: the {} reaches {} \
+                     from its base at {} mm height",
+                    describe_m(self.transit_height_m()),
+                    model.name,
+                    describe_m(model.reach_m),
+                    describe(self.robot_base_mm[2])
+                ),
+            ));
+        }
         if let Some(park) = &self.park {
             if park.iter().any(|v| !v.is_finite()) {
                 return Err(config_error(
                     "park",
                     format!("must be six finite numbers (x, y, z mm; a, b, c deg), got {park:?}"),
+                ));
+            }
+            let distance = reach.distance_m([park[0], park[1], park[2]].map(|v| v / 1000.0));
+            if distance > model.reach_m {
+                return Err(config_error(
+                    "park",
+                    format!(
+                        "the park pose is {} from the robot base, beyond the {}'s reach of {}",
+                        describe_m(distance),
+                        model.name,
+                        describe_m(model.reach_m)
+                    ),
                 ));
             }
         }
@@ -283,6 +426,37 @@ mod tests {
         let mut config = DrlConfig::default();
         config.gripper.settle_s = -0.1;
         assert!(config.validate().is_err());
+    }
+
+    #[test]
+    fn speeds_accelerations_park_and_transit_stay_within_the_robot() {
+        let check = |toml_text: &str| {
+            let config: DrlConfig = toml::from_str(toml_text).unwrap();
+            config.validate().map_err(|e| e.to_string())
+        };
+        check("linear_speed_mm_s = 1000.0\n").unwrap();
+        let text = check("linear_speed_mm_s = 1e9\n").unwrap_err();
+        assert!(
+            text.contains("linear_speed_mm_s: 1e9 mm/s is beyond the doosan-m0609's maximum TCP speed of 1000 mm/s"),
+            "{text}"
+        );
+        let text = check("linear_accel_mm_s2 = 50000.0\n").unwrap_err();
+        assert!(text.contains("TCP acceleration bound of 2000"), "{text}");
+        assert!(check("angular_speed_deg_s = 500.0\n").is_err());
+        assert!(check("angular_accel_deg_s2 = 1e4\n").is_err());
+        let text = check("park = [5000.0, 0.0, 300.0, 0.0, 180.0, 0.0]\n").unwrap_err();
+        assert!(
+            text.contains("park: the park pose is 5009 mm from the robot base"),
+            "{text}"
+        );
+        // The same park pose is fine for a robot standing next to it.
+        check("park = [5000.0, 0.0, 300.0, 0.0, 180.0, 0.0]\nrobot_base_mm = [4800.0, 0.0, 0.0]\n")
+            .unwrap();
+        let text = check("transit_height_mm = 2000.0\n").unwrap_err();
+        assert!(text.contains("transit_height_mm: a transit pose 2000 mm above the table is out of reach"), "{text}");
+        let text = check("robot = \"ur5e\"\n").unwrap_err();
+        assert!(text.contains("unknown robot model `ur5e`; known: doosan-m0609"), "{text}");
+        assert!(check("robot_base_mm = [1e300, 0.0, 0.0]\n").is_err());
     }
 
     #[test]
