@@ -316,14 +316,42 @@ fn is_subtype<'a>(parents: &BTreeMap<&'a str, &'a str>, mut ty: &'a str, target:
     false
 }
 
-/// A problem: `:init` = every triplet of `init` (plus each node's class predicates), `:goal` =
-/// the triplets of `goal` whose predicate is in `goal_predicates`.
-///
-/// Objects are the nodes of `init`, named by their safe identifier and typed with their class
-/// type when the domain declares it, else their kind type. Init atoms the domain cannot use (an
-/// undeclared predicate, or arguments of the wrong type) are left out: no action can test
-/// them. A goal that mentions a node absent from `init`, an undeclared predicate or a wrong
-/// type is an error.
+/// How two scenes become a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ProblemOptions {
+    /// An object of the initial scene that the goal scene lacks is left free (with a note)
+    /// instead of refused ([`Error::MissingInGoal`]).
+    pub allow_missing: bool,
+}
+
+/// A problem built from scenes, and the notes its PDDL text carries as comments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenesProblem {
+    pub problem: Problem,
+    /// One line each, without the leading `; ` (objects left free, fixtures).
+    pub notes: Vec<String>,
+}
+
+impl ScenesProblem {
+    /// The problem's PDDL text, the notes first as `; ` comments.
+    pub fn to_pddl(&self) -> String {
+        let mut text = String::new();
+        for note in &self.notes {
+            text.push_str("; ");
+            text.push_str(note);
+            text.push('\n');
+        }
+        text.push_str(&pddl::print_problem(&self.problem));
+        text
+    }
+}
+
+/// The predicate whose absence keeps skills off a fixed object: no learned pick, unstack or
+/// stack applies to an object that is not clear from the top.
+pub const CLEAR_PREDICATE: &str = "is_clear_from_top";
+
+/// [`problem_from_scenes`] with the default options: a goal scene that lacks an object of the
+/// initial scene is refused.
 pub fn problem_from_snapshots(
     init: &Snapshot,
     goal: &Snapshot,
@@ -332,6 +360,41 @@ pub fn problem_from_snapshots(
     vocab: &Vocabulary,
     name: &str,
 ) -> Result<Problem, Error> {
+    problem_from_scenes(
+        init,
+        goal,
+        goal_predicates,
+        domain,
+        vocab,
+        name,
+        ProblemOptions::default(),
+    )
+    .map(|p| p.problem)
+}
+
+/// A problem: `:init` = every triplet of `init` (plus each node's class predicates), `:goal` =
+/// the triplets of `goal` whose predicate is in `goal_predicates`.
+///
+/// Objects are the nodes of `init`, named by their safe identifier and typed with their class
+/// type when the domain declares it, else their kind type. Init atoms the domain cannot use (an
+/// undeclared predicate, or arguments of the wrong type) are left out: no action can test
+/// them. A goal that mentions a node absent from `init`, an undeclared predicate or a wrong
+/// type is an error.
+///
+/// An object of `init` that `goal` lacks is an error ([`Error::MissingInGoal`]) unless
+/// `options.allow_missing`, which leaves it free and says so in a note. A fixed object
+/// (`Snapshot::fixed` of either scene) loses its `is_clear_from_top` init atom, so no skill
+/// picks it or stacks on it (a note says so), and a goal atom about it that the initial scene
+/// does not already hold is refused ([`Error::MovesFixed`]).
+pub fn problem_from_scenes(
+    init: &Snapshot,
+    goal: &Snapshot,
+    goal_predicates: &[String],
+    domain: &Domain,
+    vocab: &Vocabulary,
+    name: &str,
+    options: ProblemOptions,
+) -> Result<ScenesProblem, Error> {
     check_name("problem name", name)?;
     let problem_err = |message: String| Error::Problem { message };
     let parents = type_parents(domain);
@@ -372,6 +435,29 @@ pub fn problem_from_snapshots(
     }
     objects.sort_by(|a, b| a.name.cmp(&b.name));
 
+    let mut notes = Vec::new();
+    for (id, info) in &init.nodes {
+        if info.kind == NodeKind::Object && !goal.nodes.contains_key(id) {
+            if !options.allow_missing {
+                return Err(Error::MissingInGoal { object: id.clone() });
+            }
+            notes.push(format!("{}: not in the goal scene, left free", names[id.as_str()]));
+        }
+    }
+    let fixed: BTreeSet<&str> = init
+        .fixed
+        .iter()
+        .chain(&goal.fixed)
+        .map(String::as_str)
+        .filter(|id| init.nodes.contains_key(*id))
+        .collect();
+    for id in &fixed {
+        notes.push(format!(
+            "{}: fixed, never moved and nothing put on it ({CLEAR_PREDICATE} left out)",
+            names[id]
+        ));
+    }
+
     // Ground atom of a triplet if every node is an object; Err(node) otherwise.
     let ground = |t: &Triplet| -> Result<(Atom, Vec<&str>), String> {
         let mut args = Vec::new();
@@ -409,6 +495,9 @@ pub fn problem_from_snapshots(
         );
     }
     for t in &facts {
+        if t.predicate == CLEAR_PREDICATE && fixed.contains(t.from.as_str()) {
+            continue;
+        }
         let (atom, tys) = ground(t).map_err(|n| {
             problem_err(format!(
                 "init: triplet {}({}, {}) mentions `{n}`, which is not a node of the scene",
@@ -450,9 +539,17 @@ pub fn problem_from_snapshots(
                 domain.name
             )));
         }
+        if let Some(object) = t.nodes().find(|n| fixed.contains(n)) {
+            if !init_atoms.contains(&atom) {
+                return Err(Error::MovesFixed {
+                    object: object.to_string(),
+                    atom: format!("{}({})", t.predicate, t.nodes().collect::<Vec<_>>().join(", ")),
+                });
+            }
+        }
         goal_atoms.insert(atom);
     }
-    Ok(Problem {
+    let problem = Problem {
         name: name.to_string(),
         domain: domain.name.clone(),
         requirements: Vec::new(),
@@ -465,7 +562,8 @@ pub fn problem_from_snapshots(
                 atom,
             })
             .collect(),
-    })
+    };
+    Ok(ScenesProblem { problem, notes })
 }
 
 #[cfg(test)]
@@ -519,7 +617,11 @@ mod tests {
             },
             g_start: scene(objects, start),
             g_end: scene(objects, end),
-            waypoints: Vec::new(),
+            waypoints: vec![crate::segment::Waypoint {
+                world_from_gripper: Pose::translation(0.4, 0.0, 0.1),
+                closed: false,
+                line: 2,
+            }],
             gripper_closed_at_start: false,
             duration_s: 1.0,
         };
@@ -666,7 +768,10 @@ mod tests {
         );
 
         // A goal over a node the initial scene lacks.
-        let ghost = scene(&[("ghost", "cube")], &[("is_stacked_on", "ghost", "c1")]);
+        let ghost = scene(
+            &[("c1", "cube"), ("c2", "cube"), ("Cube #3", "cube"), ("ghost", "cube")],
+            &[("is_stacked_on", "ghost", "c1")],
+        );
         let err = problem_from_snapshots(&init, &ghost, &goal_predicates, &domain, &v, "p2")
             .expect_err("ghost");
         assert!(
@@ -685,6 +790,111 @@ mod tests {
         let err = problem_from_snapshots(&init, &floating, &odd, &domain, &v, "p4")
             .expect_err("undeclared");
         assert!(err.to_string().contains("not declared"), "{err}");
+    }
+
+    #[test]
+    fn a_missing_object_is_refused_or_left_free_with_a_note() {
+        let v = Vocabulary::table3();
+        let domain = domain_from_library(&pick_and_stack(&v), &v, "cell").expect("domain");
+        let goal_predicates = ["is_occupying_spot".to_string(), "is_stacked_on".to_string()];
+        let init = scene(
+            &[("c1", "cube"), ("Cube-Blue", "cube")],
+            &[
+                ("is_occupying_spot", "c1", "spot_a"),
+                ("is_occupying_spot", "Cube-Blue", "spot_b"),
+            ],
+        );
+        let goal = scene(&[("c1", "cube")], &[("is_occupying_spot", "c1", "spot_b")]);
+        let err = problem_from_snapshots(&init, &goal, &goal_predicates, &domain, &v, "p")
+            .expect_err("missing");
+        assert!(
+            matches!(&err, Error::MissingInGoal { object } if object == "Cube-Blue"),
+            "{err}"
+        );
+        let options = ProblemOptions {
+            allow_missing: true,
+        };
+        let built =
+            problem_from_scenes(&init, &goal, &goal_predicates, &domain, &v, "p", options)
+                .expect("left free");
+        assert_eq!(built.notes, ["cube_blue: not in the goal scene, left free"]);
+        assert_eq!(built.problem.goal.len(), 1);
+        let text = built.to_pddl();
+        assert!(text.starts_with("; cube_blue: not in the goal scene, left free\n(define"), "{text}");
+        // Comments are PDDL: the text still parses to the same problem.
+        assert_eq!(
+            pddl::parse_problem_for_domain(&text, "p.pddl", &domain).expect("parses"),
+            built.problem
+        );
+    }
+
+    #[test]
+    fn a_fixed_object_is_never_picked_stacked_on_or_moved() {
+        let v = Vocabulary::table3();
+        let domain = domain_from_library(&pick_and_stack(&v), &v, "cell").expect("domain");
+        let goal_predicates = ["is_occupying_spot".to_string(), "is_stacked_on".to_string()];
+        let objects = [("c1", "cube"), ("spare", "cube")];
+        let mut init = scene(
+            &objects,
+            &[
+                ("is_occupying_spot", "c1", "spot_a"),
+                ("is_occupying_spot", "spare", "spot_b"),
+                ("is_clear_from_top", "c1", "c1"),
+                ("is_clear_from_top", "spare", "spare"),
+            ],
+        );
+        init.fixed.insert("spare".to_string());
+        let stays = scene(
+            &objects,
+            &[
+                ("is_occupying_spot", "c1", "spot_a"),
+                ("is_occupying_spot", "spare", "spot_b"),
+            ],
+        );
+        let built = problem_from_scenes(
+            &init,
+            &stays,
+            &goal_predicates,
+            &domain,
+            &v,
+            "p",
+            ProblemOptions::default(),
+        )
+        .expect("fixture stays");
+        let clear: Vec<String> = built
+            .problem
+            .init
+            .iter()
+            .filter(|a| a.predicate == CLEAR_PREDICATE)
+            .map(|a| a.to_string())
+            .collect();
+        assert_eq!(clear, ["(is_clear_from_top c1)"]);
+        assert_eq!(
+            built.notes,
+            ["spare: fixed, never moved and nothing put on it (is_clear_from_top left out)"]
+        );
+        // Without the flag the spare is clear, as before.
+        init.fixed.clear();
+        let free = problem_from_snapshots(&init, &stays, &goal_predicates, &domain, &v, "p")
+            .expect("free");
+        assert_eq!(
+            free.init.iter().filter(|a| a.predicate == CLEAR_PREDICATE).count(),
+            2
+        );
+        // A goal that stacks on it, or moves it, is refused.
+        init.fixed.insert("spare".to_string());
+        for goal_atoms in [
+            [("is_stacked_on", "c1", "spare"), ("is_occupying_spot", "spare", "spot_b")],
+            [("is_occupying_spot", "spare", "spot_a"), ("is_occupying_spot", "c1", "spot_b")],
+        ] {
+            let goal = scene(&objects, &goal_atoms);
+            let err = problem_from_snapshots(&init, &goal, &goal_predicates, &domain, &v, "p")
+                .expect_err("moves the fixture");
+            assert!(
+                matches!(&err, Error::MovesFixed { object, .. } if object == "spare"),
+                "{err}"
+            );
+        }
     }
 
     #[test]

@@ -67,6 +67,17 @@ pub enum Error {
     /// A problem that the domain cannot express.
     #[error("problem: {message}")]
     Problem { message: String },
+    /// An object of the initial scene that the goal scene lacks (a camera dropout, or an
+    /// object taken away): its goal atoms would silently be lost.
+    #[error("object `{object}` of the initial scene is not in the goal scene")]
+    MissingInGoal { object: String },
+    /// A goal that would move a fixture or put something on it.
+    #[error("goal: {atom} would move `{object}` or put something on it, but `{object}` is fixed (declared `\"fixed\": true`): a fixed object stays as the initial scene has it")]
+    MovesFixed { object: String, atom: String },
+    /// A demonstration without a waypoint: its skill would have no motion and no gripper
+    /// command, yet the planner would use it.
+    #[error("{context}: no waypoint between this start and the stop at line {last_line}: the skill would have no motion and no gripper command (press the waypoint button at every pose the robot must pass through)")]
+    EmptySkill { context: Context, last_line: usize },
     /// The semantic network refused a frame.
     #[error("{context}: network: {message}")]
     Network { context: Context, message: String },

@@ -14,7 +14,9 @@ pub mod lift;
 pub mod recording;
 pub mod segment;
 
-pub use domain::{domain_from_library, problem_from_snapshots};
+pub use domain::{
+    domain_from_library, problem_from_scenes, problem_from_snapshots, ProblemOptions, ScenesProblem,
+};
 pub use effects::{effect_sets, ground_skill, EffectSets, GroundSkill};
 pub use error::{Context, Error};
 pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};

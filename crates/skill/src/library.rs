@@ -224,13 +224,27 @@ fn skill_kind(
     }
 }
 
+/// A skill needs motion: without a waypoint its code would neither move nor switch the
+/// gripper, and the planner would still chain it.
+fn check_not_empty(demo: &Demonstration, context: &Context) -> Result<(), Error> {
+    if demo.waypoints.is_empty() {
+        return Err(Error::EmptySkill {
+            context: context.clone(),
+            last_line: demo.source.last_line,
+        });
+    }
+    Ok(())
+}
+
 /// Learns one skill (unnamed: `name` is empty until [`Library::add`]) from a demonstration.
+/// A demonstration without a waypoint is refused ([`Error::EmptySkill`]).
 pub fn learn_skill(demo: &Demonstration, vocab: &Vocabulary) -> Result<Skill, Error> {
     let context = Context {
         recording: demo.source.recording.clone(),
         line: Some(demo.source.first_line),
         skill: Some(demo.index),
     };
+    check_not_empty(demo, &context)?;
     let ground = ground_skill(&demo.g_start, &demo.g_end, vocab);
     let choice = choose_frame(&ground, &demo.g_start, &demo.g_end, vocab, &context)?;
     let params = parameters(
@@ -740,6 +754,7 @@ mod tests {
             waypoints: vec![Waypoint {
                 world_from_gripper: Pose::translation(0.4, 0.0, 0.2),
                 closed: false,
+                line: 10 * index + 5,
             }],
             gripper_closed_at_start: false,
             duration_s: 1.5,
@@ -836,6 +851,20 @@ mod tests {
                 .expect("round trip")
                 .to_json_string(),
             text
+        );
+    }
+
+    #[test]
+    fn a_demonstration_without_waypoints_is_refused() {
+        let v = Vocabulary::table3();
+        let mut d = pick("a", "s1", "b", "s2");
+        d.waypoints.clear();
+        let text = learn_skill(&d, &v).unwrap_err().to_string();
+        assert!(
+            text.starts_with(
+                "r \"1\" [x], {y}.jsonl:2: skill 0: no waypoint between this start and the stop at line 9"
+            ),
+            "{text}"
         );
     }
 

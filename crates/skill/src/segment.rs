@@ -30,6 +30,8 @@ pub struct Source {
 pub struct Waypoint {
     pub world_from_gripper: Pose,
     pub closed: bool,
+    /// 1-based line of the recording where the waypoint button was pressed.
+    pub line: usize,
 }
 
 /// One demonstrated skill, before it is turned into an action.
@@ -274,6 +276,7 @@ impl Segmenter {
             open.waypoints.push(Waypoint {
                 world_from_gripper: frame.world_from_gripper,
                 closed: frame.gripper_closed,
+                line,
             });
             let z = frame.world_from_gripper.translation.vector.z;
             // Strictly higher only: on a tie the earliest waypoint stays the top.

@@ -107,6 +107,7 @@ fn demonstration(start: Snapshot, end: Snapshot) -> Demonstration {
     let waypoint = |z: f64, closed| Waypoint {
         world_from_gripper: world_from_z * Pose::translation(0.0, 0.0, z) * tool_down,
         closed,
+        line: 3,
     };
     Demonstration {
         index: 0,
