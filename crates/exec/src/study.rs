@@ -558,19 +558,21 @@ pub fn run_study(
             }
             let (a, b) = (ti.profile.number, tj.profile.number);
             let id = format!("{a}_{b}");
-            let problem = skill::problem_from_snapshots(
+            let built = skill::problem_from_scenes(
                 &scenes[i].0,
                 &scenes[j].0,
                 &config.goal_predicates,
                 &reference,
                 &vocabulary,
                 &format!("problem_{id}"),
+                skill::ProblemOptions::default(),
             )?;
+            let problem = &built.problem;
             problems.push(StudyProblem {
                 id,
                 init_teacher: i,
                 goal_teacher: j,
-                text: pddl::print_problem(&problem),
+                text: built.to_pddl(),
                 goal_atoms: problem.goal.iter().map(|l| l.to_string()).collect(),
             });
         }

@@ -14,6 +14,8 @@ pub struct Config {
     pub drl: robotcode::DrlConfig,
     /// How scenes become planning problems.
     pub problem: ProblemConfig,
+    /// Tolerances of the physical plausibility checks of scenes.
+    pub plausibility: semnet::PlausibilityConfig,
 }
 
 /// `[problem]`: which triplets of the goal scene become the goal.
@@ -68,6 +70,12 @@ pub fn parse(text: &str, source: &str) -> Result<Config> {
         }
         other => located(text, source, "drl", &other.to_string()),
     })?;
+    config
+        .plausibility
+        .validate()
+        .map_err(|(key, message)| {
+            located(text, source, &format!("plausibility.{key}"), &message)
+        })?;
     if let Some(unknown) = config
         .problem
         .goal_predicates

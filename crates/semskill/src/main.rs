@@ -65,6 +65,10 @@ enum Command {
         config: Option<PathBuf>,
         #[arg(short = 'o', long)]
         output: PathBuf,
+        /// Leave an object of the initial scene that the goal scene lacks free (noted in a
+        /// PDDL comment) instead of refusing the goal scene.
+        #[arg(long)]
+        allow_missing: bool,
     },
     /// Solve a planning task with the embedded planner; prints the plan in the IPC format.
     Plan {
@@ -156,7 +160,15 @@ fn main() -> ExitCode {
             domain,
             config,
             output,
-        } => cmd::problem::run(&init, &goal, domain.as_deref(), config.as_deref(), &output),
+            allow_missing,
+        } => cmd::problem::run(
+            &init,
+            &goal,
+            domain.as_deref(),
+            config.as_deref(),
+            &output,
+            allow_missing,
+        ),
         Command::Plan {
             domain,
             problem,

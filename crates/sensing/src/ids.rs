@@ -4,12 +4,28 @@
 //! The PDDL and robot-code generators never emit them raw: they call [`safe_identifier`],
 //! whose result matches `[a-z][a-z0-9_]*`, valid as a PDDL name and as a Python/DRL
 //! identifier. The mapping is lossy (`cube-a` and `cube_a` collide), so callers that need
-//! distinct names must check for collisions; language keywords are the backends' concern.
+//! distinct names must check for collisions. Words that PDDL reads as syntax (`and`, `not`, …,
+//! [`PDDL_WORDS`]) get a trailing `_`, so an object called `and` works; robot-language keywords
+//! are the backends' concern (ids never become robot-code identifiers, only PDDL names).
+
+/// Words a PDDL name must not be: parsers read them as syntax (or, `object`, as the root type).
+pub const PDDL_WORDS: [&str; 10] = [
+    "and", "not", "or", "either", "forall", "exists", "when", "imply", "define", "object",
+];
 
 /// Maps any string to `[a-z][a-z0-9_]*`: ASCII letters are lower-cased, ASCII digits and
 /// lower-case letters kept, anything else becomes `_`, runs of `_` collapse to one, a result
-/// not starting with a letter gets the prefix `n_`, and the empty string becomes `n`.
+/// not starting with a letter gets the prefix `n_`, the empty string becomes `n`, and a
+/// result that is one of the [`PDDL_WORDS`] gets the suffix `_` (`And` becomes `and_`).
 pub fn safe_identifier(raw: &str) -> String {
+    let mut out = charset_identifier(raw);
+    if PDDL_WORDS.contains(&out.as_str()) {
+        out.push('_');
+    }
+    out
+}
+
+fn charset_identifier(raw: &str) -> String {
     let mut out = String::with_capacity(raw.len() + 2);
     for c in raw.chars() {
         let c = c.to_ascii_lowercase();
@@ -58,6 +74,12 @@ mod tests {
         assert_eq!(safe_identifier("a  --  b"), "a_b");
         assert_eq!(safe_identifier("ünï"), "n_n_");
         assert_eq!(safe_identifier("spot\nA"), "spot_a");
+        assert_eq!(safe_identifier("and"), "and_");
+        assert_eq!(safe_identifier("NOT"), "not_");
+        assert_eq!(safe_identifier("object"), "object_");
+        assert_eq!(safe_identifier("def"), "def");
+        assert_eq!(safe_identifier("and_"), "and_");
+        assert_eq!(safe_identifier("android"), "android");
     }
 
     #[test]
@@ -85,6 +107,7 @@ mod tests {
 
         #[test]
         fn safe_names_without_double_underscores_are_kept(raw in "[a-z][a-z0-9]{0,5}(_[a-z0-9]{1,5}){0,3}") {
+            prop_assume!(!PDDL_WORDS.contains(&raw.as_str()));
             prop_assert_eq!(safe_identifier(&raw), raw);
         }
     }

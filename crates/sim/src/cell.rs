@@ -138,6 +138,10 @@ pub struct ObjectConfig {
     pub class: String,
     pub mass_kg: f64,
     pub friction: f64,
+    /// A fixture: declared `"fixed": true` in the cell's recording header, so that no plan
+    /// moves it or puts anything on it. Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub fixed: bool,
 }
 
 /// The camera: where it is, its frame rate and the noise of docs/robot-conventions.md §8 (the fields
@@ -341,11 +345,18 @@ impl Cell {
                         name.clone(),
                         ClassDecl {
                             size_m: class.size_m,
+                            fixed: false,
                         },
                     )
                 })
                 .collect(),
             robot: Some(c.robot.model.clone()),
+            fixed_objects: c
+                .objects
+                .iter()
+                .filter(|o| o.fixed)
+                .map(|o| o.id.clone())
+                .collect(),
         }
     }
 

@@ -23,10 +23,9 @@ use std::collections::{BTreeMap, BTreeSet};
 /// The type of the object node kind (`object` is PDDL's root type).
 pub const ITEM_TYPE: &str = "item";
 
-/// Words a type or object name must not be: PDDL parsers read them as syntax.
-const RESERVED: [&str; 10] = [
-    "and", "not", "or", "either", "forall", "exists", "when", "imply", "define", "object",
-];
+/// Words a type or object name must not be: PDDL parsers read them as syntax (ids from
+/// perception never are: `safe_identifier` appends `_` to them).
+const RESERVED: [&str; 10] = sensing::ids::PDDL_WORDS;
 
 /// The PDDL type of a node kind.
 pub fn kind_type(kind: NodeKind) -> &'static str {
@@ -41,7 +40,8 @@ pub fn kind_type(kind: NodeKind) -> &'static str {
 /// The PDDL type of a node of `kind` and `class`.
 pub fn class_type(kind: NodeKind, class: &str) -> String {
     let safe = safe_identifier(class);
-    if safe == "object" || safe == kind_type(kind) {
+    // A class named `object` is the kind itself, as PDDL's root type would be.
+    if safe == safe_identifier("object") || safe == kind_type(kind) {
         kind_type(kind).to_string()
     } else {
         safe

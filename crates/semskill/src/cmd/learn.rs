@@ -39,7 +39,10 @@ pub fn run(
                 demo.source.last_line
             );
             match library.add(learned) {
-                Added::Kept(name) => report.push(format!("  {name:<16} from {line}")),
+                Added::Kept(name) => {
+                    check_reach(&library, &name, path, demo, &config)?;
+                    report.push(format!("  {name:<16} from {line}"))
+                }
                 Added::Pruned { duplicate_of } => report.push(format!(
                     "  (pruned)         from {line}: same precondition and effects as `{duplicate_of}`"
                 )),
@@ -76,4 +79,39 @@ pub fn run(
         println!("{line}");
     }
     Ok(Code::Success)
+}
+
+/// Every move of a kept skill, placed where it was demonstrated (its frame's demonstrated
+/// pose), must lie within the declared robot's reach: refused naming the skill, the waypoint
+/// (1-based) and the recording line where it was pressed.
+fn check_reach(
+    library: &Library,
+    name: &str,
+    path: &Path,
+    demo: &skill::Demonstration,
+    config: &config::Config,
+) -> CmdResult<()> {
+    let Some(skill) = library.get(name) else {
+        return Ok(());
+    };
+    let program = exec::skill_program(skill).or_bad_input()?;
+    let world_from_frame = skill.frame.world_from_frame.to_pose();
+    robotcode::limits::check_skill_in_world(
+        &program,
+        &world_from_frame,
+        config.drl.transit_height_m(),
+        &config.drl.reach(),
+    )
+    .map_err(|(waypoint, why)| {
+        let line = demo
+            .waypoints
+            .get(waypoint)
+            .map_or(demo.source.first_line, |w| w.line);
+        bad_input(format!(
+            "{}:{line}: skill `{name}` (lines {}-{}): {why}",
+            path.display(),
+            demo.source.first_line,
+            demo.source.last_line
+        ))
+    })
 }

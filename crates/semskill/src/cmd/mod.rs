@@ -11,7 +11,7 @@ pub mod study;
 pub mod validate;
 
 use crate::config::Config;
-use crate::exit::{CmdResult, OrBadInput};
+use crate::exit::{bad_input, CmdResult, OrBadInput};
 use anyhow::Context;
 use semnet::{SemanticNetwork, Snapshot, Vocabulary};
 use skill::Demonstration;
@@ -57,12 +57,22 @@ pub fn read_recording(
     })
 }
 
-/// Grounds a scene (one frame) through the same semantic network as recordings.
+/// Grounds a scene (one frame) through the same semantic network as recordings, refusing a
+/// scene that is not physically possible (an object floating or sunk, two objects overlapping:
+/// semnet::plausibility) with the file and the object(s) named.
 pub fn ground_scene(path: &Path, config: &Config) -> CmdResult<(Snapshot, Vocabulary)> {
     let (header, frame) = sensing::read_scene(path).or_bad_input()?;
     let mut network = SemanticNetwork::new(&header, &config.network);
     network.update(&frame);
-    Ok((network.snapshot(), network.vocabulary()))
+    let snapshot = network.snapshot();
+    if let Some(problem) = semnet::check_scene(&header, &frame, &snapshot, &config.plausibility)
+    {
+        return Err(bad_input(format!(
+            "{}: {problem} (not a possible arrangement; tolerances: [plausibility] in docs/configuration.md)",
+            path.display()
+        )));
+    }
+    Ok((snapshot, network.vocabulary()))
 }
 
 /// Reads a text file, naming it in the error (a missing input is bad input).

@@ -1,7 +1,7 @@
 //! `semskill problem`: two scenes grounded through the semantic network → a PDDL problem.
 
 use crate::config;
-use crate::exit::{CmdResult, Code, OrBadInput};
+use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
 use crate::fsutil::write_file_atomically;
 use std::path::Path;
 
@@ -11,6 +11,7 @@ pub fn run(
     domain_dir: Option<&Path>,
     config_path: Option<&Path>,
     output: &Path,
+    allow_missing: bool,
 ) -> CmdResult {
     let config = config::load(config_path).or_bad_input()?;
     let (init_snapshot, vocabulary) = super::ground_scene(init, &config)?;
@@ -27,16 +28,32 @@ pub fn run(
             .or_bad_input()?,
     };
     let name = format!("{}_to_{}", stem_identifier(init), stem_identifier(goal));
-    let problem = skill::problem_from_snapshots(
+    let options = skill::ProblemOptions { allow_missing };
+    let built = skill::problem_from_scenes(
         &init_snapshot,
         &goal_snapshot,
         &config.problem.goal_predicates,
         &domain,
         &vocabulary,
         &name,
+        options,
     )
-    .or_bad_input()?;
-    write_file_atomically(output, pddl::print_problem(&problem).as_bytes())?;
+    .map_err(|e| match e {
+        skill::Error::MissingInGoal { object } => bad_input(format!(
+            "{}: object `{object}` of the initial scene {} is not in the goal scene (a camera \
+             dropout?): its goal would be lost; perceive the goal again, or pass \
+             --allow-missing to leave it free",
+            goal.display(),
+            init.display()
+        )),
+        skill::Error::MovesFixed { .. } => bad_input(format!("{}: {e}", goal.display())),
+        other => bad_input(other),
+    })?;
+    write_file_atomically(output, built.to_pddl().as_bytes())?;
+    for note in &built.notes {
+        eprintln!("semskill: note: {note}");
+    }
+    let problem = &built.problem;
     println!(
         "wrote {}: {} objects, {} initial atoms, {} goal atoms",
         output.display(),
