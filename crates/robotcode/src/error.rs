@@ -42,6 +42,14 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A pose the declared robot cannot reach (crate::limits).
+    #[error("{context}: {message}")]
+    Limit {
+        /// What the pose belongs to, e.g. "plan step 3 (`stack`)".
+        context: String,
+        /// What is wrong, with the distance and the reach.
+        message: String,
+    },
     /// The interpreter met a construct outside the emitted DRL subset.
     #[error("{line}:{col}: unsupported {construct}")]
     Unsupported {

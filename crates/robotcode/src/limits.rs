@@ -248,10 +248,9 @@ pub fn check_task(
             },
         };
         check_skill_in_world(skill, &world_from_frame, transit_height_m, reach).map_err(
-            |(_, why)| Error::Call {
-                index,
-                skill: call.skill.clone(),
-                message: format!("plan step {}: {why}", index + 1),
+            |(_, why)| Error::Limit {
+                context: format!("plan step {} (`{}`)", index + 1, call.skill),
+                message: why,
             },
         )?;
     }
@@ -357,7 +356,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            text.contains("plan step 2: the transit pose above waypoint 1 is"),
+            text.contains("plan step 2 (`pick`): the transit pose above waypoint 1 is"),
             "{text}"
         );
     }

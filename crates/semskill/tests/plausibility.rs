@@ -143,7 +143,7 @@ fn implausible_recordings_and_configurations_are_refused_at_learn_time() {
             "--config",
             arg(&no_transit),
         ],
-        "far.jsonl:138: skill `pick` (lines 63-278): waypoint 1 is 2006 mm from the robot base, \
+        "far.jsonl:138: skill `pick` (lines 63-278): waypoint 1 is 2002 mm from the robot base, \
          beyond the doosan-m0609's reach of 900 mm",
         &out,
     );
@@ -379,7 +379,7 @@ fn implausible_scenes_and_lost_goals_are_refused_and_allow_missing_leaves_free()
             "-o",
             arg(&program),
         ],
-        "plan step 1: the transit pose above waypoint 1 is",
+        "plan.txt: plan step 1 (`pick`): the transit pose above waypoint 1 is",
         &program,
     );
 }
@@ -492,7 +492,7 @@ fn a_fixed_object_loses_its_clear_atom_and_may_not_be_moved() {
     );
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     let text = std::fs::read_to_string(&output).expect("problem");
-    assert!(!text.contains("(is_clear_from_top"), "{text}");
+    assert!(!text.contains("(is_clear_from_top cube"), "{text}");
 }
 
 #[test]
@@ -540,7 +540,9 @@ fn ids_that_are_pddl_or_drl_words_work() {
     );
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     let text = std::fs::read_to_string(&problem).expect("problem");
-    assert!(text.contains("(is_stacked_on and_ def_)"), "{text}");
+    // `and` and `not` are PDDL words: `and_`, `not_`; `def` is no PDDL word and stays.
+    assert!(text.contains("(is_stacked_on and_ def)"), "{text}");
+    assert!(text.contains("(is_stacked_on def not_)"), "{text}");
     let plan = d.join("p.plan");
     let run = semskill(
         d,

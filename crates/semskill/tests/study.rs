@@ -117,6 +117,18 @@ fn a_study_runs_in_another_cell_from_a_file() {
     // Teacher #2 demonstrated all four atomic skills: both its runs are planned and executed.
     assert_eq!(report["teachers"][1]["planned"], 2, "{}", stdout(&out));
     assert_eq!(report["teachers"][1]["executed"], 2, "{}", stdout(&out));
+    // The spare block is declared fixed: the problems say so, and no plan touches it.
+    assert!(
+        problem.starts_with("; block_spare: fixed, never moved and nothing put on it")
+            && !problem.contains("(is_clear_from_top block_spare)"),
+        "{problem}"
+    );
+    for teacher in ["1", "2"] {
+        for entry in std::fs::read_dir(dir.join("plans").join(teacher)).expect("plans") {
+            let plan = std::fs::read_to_string(entry.expect("entry").path()).expect("plan");
+            assert!(!plan.contains("block_spare"), "{plan}");
+        }
+    }
 }
 
 #[test]

@@ -25,7 +25,9 @@ pub fn run(
         .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
         .or_bad_input()?;
     let programs = exec::skill_programs(&library).or_bad_input()?;
-    let text = robotcode::drl::emit_task_program(&programs, &calls, &config.drl).or_bad_input()?;
+    let text = robotcode::drl::emit_task_program(&programs, &calls, &config.drl)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
+        .or_bad_input()?;
     match output {
         Some(path) => write_file_atomically(path, text.as_bytes())?,
         None => print!("{text}"),
