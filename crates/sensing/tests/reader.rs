@@ -765,3 +765,64 @@ fn reads_files_from_disk() {
     assert_eq!(reader.path(), path.as_path());
     assert_eq!(reader.count(), 1);
 }
+
+#[test]
+fn fixed_classes_and_objects_are_read_and_written_back() {
+    let header = HEADER
+        .replace(
+            r#""bowl":{"size":[0.12,0.12,0.06]}"#,
+            r#""bowl":{"size":[0.12,0.12,0.06],"fixed":true}"#,
+        )
+        .replace(
+            r#"}}}"#,
+            r#"}},"objects":{"cube_spare":{"fixed":true},"cube_b":{"fixed":false}}}"#,
+        );
+    let read = read_all(&join(&[header, frame(0.0, &cube("cube_spare"), None)])).expect("valid");
+    let h = &read.header;
+    assert!(h.classes["bowl"].fixed && !h.classes["cube"].fixed);
+    assert_eq!(
+        h.fixed_objects.iter().collect::<Vec<_>>(),
+        ["cube_spare"],
+        "false declares nothing"
+    );
+    assert!(h.is_fixed("cube_spare", "cube") && h.is_fixed("any_bowl", "bowl"));
+    assert!(!h.is_fixed("cube_b", "cube"));
+    // Written back, the header reads to the same value (fixed: false is not written).
+    let line = sensing::header_to_line(h);
+    assert!(line.contains(r#""objects":{"cube_spare":{"fixed":true}}"#), "{line}");
+    let again = read_all(&join(&[line, frame(0.0, &cube("cube_spare"), None)])).expect("valid");
+    assert_eq!(&again.header, h);
+    // A header without them writes neither key: v1 files stay byte-identical.
+    let plain = read_all(&join(&valid_lines())).expect("valid").header;
+    let line = sensing::header_to_line(&plain);
+    assert!(!line.contains("fixed") && !line.contains("\"objects\""), "{line}");
+}
+
+#[test]
+fn bad_fixed_declarations_are_named() {
+    let with = |objects: &str| join(&[HEADER.replace(r#"}}}"#, &format!(r#"}}}},"objects":{objects}}}"#)), frame(0.0, "", None)]);
+    expect_error(
+        &with(r#"{"cube_a":{"fixed":1}}"#),
+        1,
+        "objects.cube_a.fixed",
+        ErrorKind::WrongType,
+    );
+    expect_error(
+        &with(r#"{"cube_a":{"mass":1}}"#),
+        1,
+        "objects.cube_a.mass",
+        ErrorKind::InvalidValue,
+    );
+    expect_error(
+        &with(r#"{"spot_a":{"fixed":true}}"#),
+        1,
+        "objects.spot_a",
+        ErrorKind::DuplicateId,
+    );
+    expect_error(&with(r#"[]"#), 1, "objects", ErrorKind::WrongType);
+    let class = join(&[
+        HEADER.replace(r#""size":[0.05,0.05,0.05]}"#, r#""size":[0.05,0.05,0.05],"fixed":"yes"}"#),
+        frame(0.0, "", None),
+    ]);
+    expect_error(&class, 1, "classes.cube.fixed", ErrorKind::WrongType);
+}

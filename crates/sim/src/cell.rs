@@ -690,6 +690,23 @@ mod tests {
     }
 
     #[test]
+    fn fixed_objects_reach_the_recording_header() {
+        assert!(Cell::paper().expect("paper").header().fixed_objects.is_empty());
+        let text = include_str!("../../../examples/cells/arc-cell.toml");
+        let arc = Cell::from_toml_str(text, "arc-cell.toml").expect("arc cell");
+        let header = arc.header();
+        assert_eq!(
+            header.fixed_objects.iter().collect::<Vec<_>>(),
+            ["block_spare"]
+        );
+        assert!(header.is_fixed("block_spare", "block") && !header.is_fixed("block_blue", "block"));
+        // Without the flag the spare block is an ordinary object.
+        let plain = Cell::from_toml_str(&text.replace("fixed = true\n", ""), "plain.toml")
+            .expect("plain");
+        assert!(plain.header().fixed_objects.is_empty());
+    }
+
+    #[test]
     fn unknown_field_is_refused() {
         let text = PAPER_CELL_TOML.replace("reach_m = 0.9", "reach_m = 0.9\nreach_mm = 900");
         let err = Cell::from_toml_str(&text, "x.toml")
