@@ -201,8 +201,10 @@ pub fn check_skill_shape(
         message,
     };
     match skill.frame {
-        ProgramFrame::World => check_skill_in_world(skill, &Pose::identity(), transit_height_m, reach)
-            .map_err(|(_, why)| fail(why)),
+        ProgramFrame::World => {
+            check_skill_in_world(skill, &Pose::identity(), transit_height_m, reach)
+                .map_err(|(_, why)| fail(why))
+        }
         ProgramFrame::Param(_) => {
             let bound = 2.0 * reach.model.reach_m;
             for (what, frame_from_tcp) in world_moves(skill, &Pose::identity(), transit_height_m) {
@@ -310,8 +312,7 @@ mod tests {
             &[[0.0, 0.0, 0.1], [0.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
         );
         let world_from_cube = Pose::translation(0.45, 0.0, 0.025);
-        let (index, why) =
-            check_skill_in_world(&s, &world_from_cube, 0.0, &reach()).unwrap_err();
+        let (index, why) = check_skill_in_world(&s, &world_from_cube, 0.0, &reach()).unwrap_err();
         assert_eq!(index, 2);
         assert_eq!(
             why,
@@ -331,13 +332,23 @@ mod tests {
     #[test]
     fn absurd_relative_waypoints_are_refused_before_formatting() {
         let s = skill(ProgramFrame::Param(1), &[[1e300, 0.0, 0.0]]);
-        let text = check_skill_shape(&s, 0.0, &reach()).unwrap_err().to_string();
-        assert!(text.contains("waypoint 1 is 1e300 m from the skill's frame"), "{text}");
+        let text = check_skill_shape(&s, 0.0, &reach())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            text.contains("waypoint 1 is 1e300 m from the skill's frame"),
+            "{text}"
+        );
         let s = skill(ProgramFrame::World, &[[0.4, 0.0, 0.1]]);
         check_skill_shape(&s, 0.25, &reach()).unwrap();
         let s = skill(ProgramFrame::World, &[[0.4, 0.0, 0.1], [0.0, 1.0, 0.0]]);
-        let text = check_skill_shape(&s, 0.0, &reach()).unwrap_err().to_string();
-        assert!(text.contains("waypoint 2 is 1000 mm from the robot base"), "{text}");
+        let text = check_skill_shape(&s, 0.0, &reach())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            text.contains("waypoint 2 is 1000 mm from the robot base"),
+            "{text}"
+        );
     }
 
     #[test]
@@ -351,7 +362,13 @@ mod tests {
             skill: "pick".into(),
             args: vec![Pose::identity(), Pose::translation(1.45, 0.0, 0.025)],
         };
-        check_task(std::slice::from_ref(&s), std::slice::from_ref(&near), 0.25, &reach()).unwrap();
+        check_task(
+            std::slice::from_ref(&s),
+            std::slice::from_ref(&near),
+            0.25,
+            &reach(),
+        )
+        .unwrap();
         let text = check_task(&[s], &[near, far], 0.25, &reach())
             .unwrap_err()
             .to_string();

@@ -861,10 +861,13 @@ mod tests {
             size_m: [0.08, 0.08],
         };
         let mut classes = BTreeMap::new();
-        classes.insert("cube".to_string(), ClassDecl {
+        classes.insert(
+            "cube".to_string(),
+            ClassDecl {
                 size_m: [CUBE; 3],
                 fixed: false,
-            });
+            },
+        );
         Header {
             gripper_id: "g".to_string(),
             spots: vec![

@@ -113,11 +113,9 @@ impl Body<'_> {
     /// Whether the world point's horizontal position lies over this body's footprint, grown
     /// by `margin`, in the body's own axes.
     fn covers(&self, point: [f64; 3], margin: f64) -> bool {
-        let local = self.world_from_object.inverse_transform_point(&nalgebra_point(
-            point[0],
-            point[1],
-            self.centre()[2],
-        ));
+        let local = self
+            .world_from_object
+            .inverse_transform_point(&nalgebra_point(point[0], point[1], self.centre()[2]));
         let [a, b] = match self.up_axis {
             0 => [1, 2],
             1 => [0, 2],
@@ -165,7 +163,9 @@ pub fn check_scene(
     let held: BTreeSet<&str> = snapshot
         .triplets
         .iter()
-        .filter(|t| !t.is_unary() && snapshot.nodes.get(&t.from).map(|n| n.kind) == Some(NodeKind::Gripper))
+        .filter(|t| {
+            !t.is_unary() && snapshot.nodes.get(&t.from).map(|n| n.kind) == Some(NodeKind::Gripper)
+        })
         .filter(|t| t.predicate == crate::network::IS_HOLDING)
         .map(|t| t.to.as_str())
         .collect();
@@ -210,9 +210,9 @@ pub fn check_scene(
         let centre = a.centre();
         let on_table = (bottom - config.table_z_m).abs() <= tol_z;
         let on_spot = header.spots.iter().any(|s| {
-            let local = s.world_from_spot.inverse_transform_point(&nalgebra_point(
-                centre[0], centre[1], centre[2],
-            ));
+            let local = s
+                .world_from_spot
+                .inverse_transform_point(&nalgebra_point(centre[0], centre[1], centre[2]));
             let surface = s.world_from_spot.translation.vector.z;
             local.x.abs() <= s.size_m[0] / 2.0 + tol_xy
                 && local.y.abs() <= s.size_m[1] / 2.0 + tol_xy
@@ -356,7 +356,10 @@ mod tests {
             AWAY,
         );
         let text = check(&f).expect("overlap");
-        assert!(text.starts_with("a and b overlap: their centres are 0 mm apart"), "{text}");
+        assert!(
+            text.starts_with("a and b overlap: their centres are 0 mm apart"),
+            "{text}"
+        );
         // Side by side, touching: fine.
         let f = frame(
             &[("a", [0.45, -0.15, 0.025]), ("b", [0.45, -0.10, 0.025])],

@@ -70,12 +70,9 @@ pub fn parse(text: &str, source: &str) -> Result<Config> {
         }
         other => located(text, source, "drl", &other.to_string()),
     })?;
-    config
-        .plausibility
-        .validate()
-        .map_err(|(key, message)| {
-            located(text, source, &format!("plausibility.{key}"), &message)
-        })?;
+    config.plausibility.validate().map_err(|(key, message)| {
+        located(text, source, &format!("plausibility.{key}"), &message)
+    })?;
     if let Some(unknown) = config
         .problem
         .goal_predicates

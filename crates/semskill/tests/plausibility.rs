@@ -62,7 +62,12 @@ fn learned(dir: &Path) -> PathBuf {
     let out = dir.join("learned");
     let run = semskill(
         dir,
-        &["learn", arg(&example("demonstrations.jsonl")), "--out", arg(&out)],
+        &[
+            "learn",
+            arg(&example("demonstrations.jsonl")),
+            "--out",
+            arg(&out),
+        ],
     );
     assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
     out
@@ -257,10 +262,18 @@ fn implausible_scenes_and_lost_goals_are_refused_and_allow_missing_leaves_free()
     let output = d.join("problem.pddl");
     let spread_path = example("scene-spread.jsonl");
     let problem = |init: &Path, goal: &Path| -> Vec<String> {
-        ["problem", "--init", arg(init), "--goal", arg(goal), "-o", arg(&output)]
-            .iter()
-            .map(|s| s.to_string())
-            .collect()
+        [
+            "problem",
+            "--init",
+            arg(init),
+            "--goal",
+            arg(goal),
+            "-o",
+            arg(&output),
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
     };
     let catalogue = [
         (
@@ -307,7 +320,10 @@ fn implausible_scenes_and_lost_goals_are_refused_and_allow_missing_leaves_free()
         "{text}"
     );
     assert!(!text.contains("(is_stacked_on cube_yellow"), "{text}");
-    assert!(text.contains("(is_stacked_on cube_red cube_green)"), "{text}");
+    assert!(
+        text.contains("(is_stacked_on cube_red cube_green)"),
+        "{text}"
+    );
 
     // A scene in a program is checked too.
     let learned = learned(d);

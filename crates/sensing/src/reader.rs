@@ -523,7 +523,10 @@ fn parse_header(ctx: Ctx<'_>, value: &Value) -> Result<Header, Error> {
                 return Err(ctx.err(
                     &field,
                     ErrorKind::DuplicateId,
-                    format!("object id {} is already the id of the gripper or a spot", quote(id)),
+                    format!(
+                        "object id {} is already the id of the gripper or a spot",
+                        quote(id)
+                    ),
                 ));
             }
             let d = ctx.object(decl, &field, "an object")?;

@@ -789,18 +789,29 @@ fn fixed_classes_and_objects_are_read_and_written_back() {
     assert!(!h.is_fixed("cube_b", "cube"));
     // Written back, the header reads to the same value (fixed: false is not written).
     let line = sensing::header_to_line(h);
-    assert!(line.contains(r#""objects":{"cube_spare":{"fixed":true}}"#), "{line}");
+    assert!(
+        line.contains(r#""objects":{"cube_spare":{"fixed":true}}"#),
+        "{line}"
+    );
     let again = read_all(&join(&[line, frame(0.0, &cube("cube_spare"), None)])).expect("valid");
     assert_eq!(&again.header, h);
     // A header without them writes neither key: v1 files stay byte-identical.
     let plain = read_all(&join(&valid_lines())).expect("valid").header;
     let line = sensing::header_to_line(&plain);
-    assert!(!line.contains("fixed") && !line.contains("\"objects\""), "{line}");
+    assert!(
+        !line.contains("fixed") && !line.contains("\"objects\""),
+        "{line}"
+    );
 }
 
 #[test]
 fn bad_fixed_declarations_are_named() {
-    let with = |objects: &str| join(&[HEADER.replace(r#"}}}"#, &format!(r#"}}}},"objects":{objects}}}"#)), frame(0.0, "", None)]);
+    let with = |objects: &str| {
+        join(&[
+            HEADER.replace(r#"}}}"#, &format!(r#"}}}},"objects":{objects}}}"#)),
+            frame(0.0, "", None),
+        ])
+    };
     expect_error(
         &with(r#"{"cube_a":{"fixed":1}}"#),
         1,
@@ -821,7 +832,10 @@ fn bad_fixed_declarations_are_named() {
     );
     expect_error(&with(r#"[]"#), 1, "objects", ErrorKind::WrongType);
     let class = join(&[
-        HEADER.replace(r#""size":[0.05,0.05,0.05]}"#, r#""size":[0.05,0.05,0.05],"fixed":"yes"}"#),
+        HEADER.replace(
+            r#""size":[0.05,0.05,0.05]}"#,
+            r#""size":[0.05,0.05,0.05],"fixed":"yes"}"#,
+        ),
         frame(0.0, "", None),
     ]);
     expect_error(&class, 1, "classes.cube.fixed", ErrorKind::WrongType);

@@ -65,7 +65,15 @@ fn header() -> impl Strategy<Value = Header> {
                 .collect(),
             classes: classes
                 .into_iter()
-                .map(|(name, size_m)| (format!("c{name}"), ClassDecl { size_m, fixed: false }))
+                .map(|(name, size_m)| {
+                    (
+                        format!("c{name}"),
+                        ClassDecl {
+                            size_m,
+                            fixed: false,
+                        },
+                    )
+                })
                 .collect::<BTreeMap<_, _>>(),
             robot,
             fixed_objects: Default::default(),

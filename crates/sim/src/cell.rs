@@ -691,7 +691,11 @@ mod tests {
 
     #[test]
     fn fixed_objects_reach_the_recording_header() {
-        assert!(Cell::paper().expect("paper").header().fixed_objects.is_empty());
+        assert!(Cell::paper()
+            .expect("paper")
+            .header()
+            .fixed_objects
+            .is_empty());
         let text = include_str!("../../../examples/cells/arc-cell.toml");
         let arc = Cell::from_toml_str(text, "arc-cell.toml").expect("arc cell");
         let header = arc.header();
@@ -701,8 +705,8 @@ mod tests {
         );
         assert!(header.is_fixed("block_spare", "block") && !header.is_fixed("block_blue", "block"));
         // Without the flag the spare block is an ordinary object.
-        let plain = Cell::from_toml_str(&text.replace("fixed = true\n", ""), "plain.toml")
-            .expect("plain");
+        let plain =
+            Cell::from_toml_str(&text.replace("fixed = true\n", ""), "plain.toml").expect("plain");
         assert!(plain.header().fixed_objects.is_empty());
     }
 

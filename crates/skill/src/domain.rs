@@ -441,7 +441,10 @@ pub fn problem_from_scenes(
             if !options.allow_missing {
                 return Err(Error::MissingInGoal { object: id.clone() });
             }
-            notes.push(format!("{}: not in the goal scene, left free", names[id.as_str()]));
+            notes.push(format!(
+                "{}: not in the goal scene, left free",
+                names[id.as_str()]
+            ));
         }
     }
     let fixed: BTreeSet<&str> = init
@@ -543,7 +546,11 @@ pub fn problem_from_scenes(
             if !init_atoms.contains(&atom) {
                 return Err(Error::MovesFixed {
                     object: object.to_string(),
-                    atom: format!("{}({})", t.predicate, t.nodes().collect::<Vec<_>>().join(", ")),
+                    atom: format!(
+                        "{}({})",
+                        t.predicate,
+                        t.nodes().collect::<Vec<_>>().join(", ")
+                    ),
                 });
             }
         }
@@ -769,7 +776,12 @@ mod tests {
 
         // A goal over a node the initial scene lacks.
         let ghost = scene(
-            &[("c1", "cube"), ("c2", "cube"), ("Cube #3", "cube"), ("ghost", "cube")],
+            &[
+                ("c1", "cube"),
+                ("c2", "cube"),
+                ("Cube #3", "cube"),
+                ("ghost", "cube"),
+            ],
             &[("is_stacked_on", "ghost", "c1")],
         );
         let err = problem_from_snapshots(&init, &ghost, &goal_predicates, &domain, &v, "p2")
@@ -814,13 +826,15 @@ mod tests {
         let options = ProblemOptions {
             allow_missing: true,
         };
-        let built =
-            problem_from_scenes(&init, &goal, &goal_predicates, &domain, &v, "p", options)
-                .expect("left free");
+        let built = problem_from_scenes(&init, &goal, &goal_predicates, &domain, &v, "p", options)
+            .expect("left free");
         assert_eq!(built.notes, ["cube_blue: not in the goal scene, left free"]);
         assert_eq!(built.problem.goal.len(), 1);
         let text = built.to_pddl();
-        assert!(text.starts_with("; cube_blue: not in the goal scene, left free\n(define"), "{text}");
+        assert!(
+            text.starts_with("; cube_blue: not in the goal scene, left free\n(define"),
+            "{text}"
+        );
         // Comments are PDDL: the text still parses to the same problem.
         assert_eq!(
             pddl::parse_problem_for_domain(&text, "p.pddl", &domain).expect("parses"),
@@ -878,14 +892,23 @@ mod tests {
         let free = problem_from_snapshots(&init, &stays, &goal_predicates, &domain, &v, "p")
             .expect("free");
         assert_eq!(
-            free.init.iter().filter(|a| a.predicate == CLEAR_PREDICATE).count(),
+            free.init
+                .iter()
+                .filter(|a| a.predicate == CLEAR_PREDICATE)
+                .count(),
             2
         );
         // A goal that stacks on it, or moves it, is refused.
         init.fixed.insert("spare".to_string());
         for goal_atoms in [
-            [("is_stacked_on", "c1", "spare"), ("is_occupying_spot", "spare", "spot_b")],
-            [("is_occupying_spot", "spare", "spot_a"), ("is_occupying_spot", "c1", "spot_b")],
+            [
+                ("is_stacked_on", "c1", "spare"),
+                ("is_occupying_spot", "spare", "spot_b"),
+            ],
+            [
+                ("is_occupying_spot", "spare", "spot_a"),
+                ("is_occupying_spot", "c1", "spot_b"),
+            ],
         ] {
             let goal = scene(&objects, &goal_atoms);
             let err = problem_from_snapshots(&init, &goal, &goal_predicates, &domain, &v, "p")

@@ -453,9 +453,17 @@ mod tests {
         check("park = [5000.0, 0.0, 300.0, 0.0, 180.0, 0.0]\nrobot_base_mm = [4800.0, 0.0, 0.0]\n")
             .unwrap();
         let text = check("transit_height_mm = 2000.0\n").unwrap_err();
-        assert!(text.contains("transit_height_mm: a transit pose 2000 mm above the table is out of reach"), "{text}");
+        assert!(
+            text.contains(
+                "transit_height_mm: a transit pose 2000 mm above the table is out of reach"
+            ),
+            "{text}"
+        );
         let text = check("robot = \"ur5e\"\n").unwrap_err();
-        assert!(text.contains("unknown robot model `ur5e`; known: doosan-m0609"), "{text}");
+        assert!(
+            text.contains("unknown robot model `ur5e`; known: doosan-m0609"),
+            "{text}"
+        );
         assert!(check("robot_base_mm = [1e300, 0.0, 0.0]\n").is_err());
     }
 

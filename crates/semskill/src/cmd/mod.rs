@@ -65,8 +65,7 @@ pub fn ground_scene(path: &Path, config: &Config) -> CmdResult<(Snapshot, Vocabu
     let mut network = SemanticNetwork::new(&header, &config.network);
     network.update(&frame);
     let snapshot = network.snapshot();
-    if let Some(problem) = semnet::check_scene(&header, &frame, &snapshot, &config.plausibility)
-    {
+    if let Some(problem) = semnet::check_scene(&header, &frame, &snapshot, &config.plausibility) {
         return Err(bad_input(format!(
             "{}: {problem} (not a possible arrangement; tolerances: [plausibility] in docs/configuration.md)",
             path.display()
