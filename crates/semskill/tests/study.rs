@@ -123,12 +123,15 @@ fn a_study_runs_in_another_cell_from_a_file() {
             && !problem.contains("(is_clear_from_top block_spare)"),
         "{problem}"
     );
-    for teacher in ["1", "2"] {
-        for entry in std::fs::read_dir(dir.join("plans").join(teacher)).expect("plans") {
+    let mut plans = 0;
+    for teacher in std::fs::read_dir(dir.join("plans")).expect("plans") {
+        for entry in std::fs::read_dir(teacher.expect("teacher").path()).expect("plans") {
             let plan = std::fs::read_to_string(entry.expect("entry").path()).expect("plan");
             assert!(!plan.contains("block_spare"), "{plan}");
+            plans += 1;
         }
     }
+    assert!(plans >= 2, "{plans} plan(s)");
 }
 
 #[test]
