@@ -10,6 +10,13 @@ use serde::{Deserialize, Serialize};
 use crate::limits::{describe, describe_m, Reach, RobotModel};
 use crate::Error;
 
+/// Longest accepted gripper settle or pulse time, s: a valve switching takes well under a
+/// second, and a bound keeps absurd numbers out of the generated `wait` calls.
+pub const MAX_GRIPPER_TIME_S: f64 = 60.0;
+
+/// Largest accepted angle of the park pose, degrees: posx angles lie within ±360°.
+pub const MAX_PARK_ANGLE_DEG: f64 = 360.0;
+
 /// Largest accepted distance of the robot base from the world origin, mm: a cell is a few
 /// metres across, and a bound keeps absurd numbers out of every later computation.
 pub const MAX_BASE_OFFSET_MM: f64 = 100_000.0;
@@ -275,6 +282,17 @@ impl DrlConfig {
                     format!("must be six finite numbers (x, y, z mm; a, b, c deg), got {park:?}"),
                 ));
             }
+            if park[3..].iter().any(|a| a.abs() > MAX_PARK_ANGLE_DEG) {
+                return Err(config_error(
+                    "park",
+                    format!(
+                        "the angles a, b, c must lie within ±{MAX_PARK_ANGLE_DEG} deg, got {}, {}, {}",
+                        describe(park[3]),
+                        describe(park[4]),
+                        describe(park[5])
+                    ),
+                ));
+            }
             let distance = reach.distance_m([park[0], park[1], park[2]].map(|v| v / 1000.0));
             if distance > model.reach_m {
                 return Err(config_error(
@@ -326,10 +344,13 @@ impl GripperWiring {
     /// Checks output indices, pulse and settle times.
     pub fn validate(&self) -> Result<(), Error> {
         self.check_index("output", self.output)?;
-        if !(self.settle_s.is_finite() && self.settle_s >= 0.0) {
+        if !(self.settle_s.is_finite() && (0.0..=MAX_GRIPPER_TIME_S).contains(&self.settle_s)) {
             return Err(config_error(
                 "gripper.settle_s",
-                format!("must be a finite number >= 0 s, got {}", self.settle_s),
+                format!(
+                    "must be a finite number between 0 and {MAX_GRIPPER_TIME_S} s, got {}",
+                    describe(self.settle_s)
+                ),
             ));
         }
         if self.valve == Valve::Bistable {
@@ -344,6 +365,15 @@ impl GripperWiring {
                 ));
             }
             positive("gripper.pulse_s", self.pulse_s, "s")?;
+            if self.pulse_s > MAX_GRIPPER_TIME_S {
+                return Err(config_error(
+                    "gripper.pulse_s",
+                    format!(
+                        "must be at most {MAX_GRIPPER_TIME_S} s, got {}",
+                        describe(self.pulse_s)
+                    ),
+                ));
+            }
         }
         Ok(())
     }
@@ -465,6 +495,18 @@ mod tests {
             "{text}"
         );
         assert!(check("robot_base_mm = [1e300, 0.0, 0.0]\n").is_err());
+        let text = check("park = [300.0, 0.0, 300.0, 1e300, 180.0, 0.0]\n").unwrap_err();
+        assert!(
+            text.contains("within ±360 deg, got 1e300, 180, 0"),
+            "{text}"
+        );
+        let text = check("[gripper]\nsettle_s = 1e300\n").unwrap_err();
+        assert!(
+            text.contains("gripper.settle_s") && text.contains("1e300"),
+            "{text}"
+        );
+        let text = check("[gripper]\nvalve = \"bistable\"\npulse_s = 1e300\n").unwrap_err();
+        assert!(text.contains("gripper.pulse_s"), "{text}");
     }
 
     #[test]
