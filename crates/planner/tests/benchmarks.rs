@@ -16,7 +16,11 @@ fn benchmarks_dir() -> PathBuf {
         std::env::var_os("SEMSKILL_BENCHMARKS")
             .expect("SEMSKILL_BENCHMARKS must name a folder of IPC benchmark suites"),
     );
-    assert!(dir.is_dir(), "SEMSKILL_BENCHMARKS={}: not a folder", dir.display());
+    assert!(
+        dir.is_dir(),
+        "SEMSKILL_BENCHMARKS={}: not a folder",
+        dir.display()
+    );
     dir
 }
 
