@@ -92,12 +92,19 @@ mod tests {
             size_m: [0.08, 0.08],
         };
         let mut classes = BTreeMap::new();
-        classes.insert("cube".to_string(), ClassDecl { size_m: [CUBE; 3] });
+        classes.insert(
+            "cube".to_string(),
+            ClassDecl {
+                size_m: [CUBE; 3],
+                fixed: false,
+            },
+        );
         Header {
             gripper_id: "g".to_string(),
             spots: vec![spot("spot_a", -0.15), spot("spot_b", 0.0)],
             classes,
             robot: None,
+            fixed_objects: Default::default(),
         }
     }
 

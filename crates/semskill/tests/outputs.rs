@@ -465,6 +465,8 @@ fn errors_that_named_no_file_name_it() {
             arg(&spread),
             "--goal",
             "blue.jsonl",
+            // cube_green is missing from that goal too: allowed, so the unknown node is what fails.
+            "--allow-missing",
             "-o",
             "x.pddl",
         ],

@@ -138,6 +138,10 @@ pub struct ObjectConfig {
     pub class: String,
     pub mass_kg: f64,
     pub friction: f64,
+    /// A fixture: declared `"fixed": true` in the cell's recording header, so that no plan
+    /// moves it or puts anything on it. Default false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub fixed: bool,
 }
 
 /// The camera: where it is, its frame rate and the noise of docs/robot-conventions.md §8 (the fields
@@ -341,11 +345,18 @@ impl Cell {
                         name.clone(),
                         ClassDecl {
                             size_m: class.size_m,
+                            fixed: false,
                         },
                     )
                 })
                 .collect(),
             robot: Some(c.robot.model.clone()),
+            fixed_objects: c
+                .objects
+                .iter()
+                .filter(|o| o.fixed)
+                .map(|o| o.id.clone())
+                .collect(),
         }
     }
 
@@ -676,6 +687,27 @@ mod tests {
         assert_eq!(cell.config().camera.noise(), CameraNoise::default());
         // Wired as robotcode's DRL defaults expect.
         assert_eq!(cell.config().gripper.wiring, GripperWiring::default());
+    }
+
+    #[test]
+    fn fixed_objects_reach_the_recording_header() {
+        assert!(Cell::paper()
+            .expect("paper")
+            .header()
+            .fixed_objects
+            .is_empty());
+        let text = include_str!("../../../examples/cells/arc-cell.toml");
+        let arc = Cell::from_toml_str(text, "arc-cell.toml").expect("arc cell");
+        let header = arc.header();
+        assert_eq!(
+            header.fixed_objects.iter().collect::<Vec<_>>(),
+            ["block_spare"]
+        );
+        assert!(header.is_fixed("block_spare", "block") && !header.is_fixed("block_blue", "block"));
+        // Without the flag the spare block is an ordinary object.
+        let plain =
+            Cell::from_toml_str(&text.replace("fixed = true\n", ""), "plain.toml").expect("plain");
+        assert!(plain.header().fixed_objects.is_empty());
     }
 
     #[test]

@@ -135,6 +135,7 @@ pub fn run(
     );
     let text =
         robotcode::drl::emit_task_program_with_header(&programs, &calls, &choice.config, &header)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
             .or_bad_input()?;
     match output {
         Some(path) => {
