@@ -5,7 +5,6 @@
 //! chosen by name with heuristics from `heuristic` → the plan is post-processed and returned as
 //! a `plan::Plan`. Search never sees PDDL.
 
-pub mod bench;
 pub mod error;
 mod fxhash;
 pub mod ground;

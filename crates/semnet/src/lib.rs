@@ -7,7 +7,6 @@ mod filter;
 mod geometry;
 mod hysteresis;
 pub mod network;
-mod synthetic;
 pub mod triplet;
 pub mod vocab;
 
@@ -15,6 +14,5 @@ pub use config::NetworkConfig;
 pub use dot::to_dot;
 pub use error::Error;
 pub use network::SemanticNetwork;
-pub use synthetic::synthetic_grid_scene;
 pub use triplet::{NodeInfo, NodeKind, Snapshot, Triplet};
 pub use vocab::{class_predicate, PredicateInfo, Vocabulary};

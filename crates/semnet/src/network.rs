@@ -1435,23 +1435,6 @@ mod tests {
         );
     }
 
-    #[test]
-    fn the_synthetic_grid_scene_grounds_as_built() {
-        let (header, frame) = crate::synthetic_grid_scene(100);
-        let mut net = SemanticNetwork::new(&header, &NetworkConfig::builtin());
-        net.update(&frame);
-        let s = net.snapshot();
-        let count = |p: &str| s.triplets.iter().filter(|t| t.predicate == p).count();
-        assert_eq!(count(IS_STACKED_ON), 100 / 3);
-        assert_eq!(count(IS_OCCUPYING_SPOT), 100 - 100 / 3);
-        assert_eq!(count(IS_SPOT_EMPTY), 0);
-        assert_eq!(count(IS_CLEAR_FROM_TOP), 100 - 100 / 3);
-        assert!(s
-            .triplets
-            .contains(&Triplet::binary(IS_STACKED_ON, "cube_2", "cube_1")));
-        assert_eq!(header.spots.len(), 100 - 100 / 3);
-    }
-
     /// Counts frames (after the first) in which any triplet changed.
     fn flips_over_static_scene(config: &NetworkConfig, frames: usize) -> (usize, Snapshot) {
         let header = cell();

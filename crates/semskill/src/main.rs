@@ -121,7 +121,6 @@ enum Command {
     /// Print the embedded default configuration (TOML).
     Config,
     /// Benchmarks: `core` (network update, learning), `planner` (a PDDL suite), `study` (the whole study).
-    #[cfg(unix)]
     Bench {
         #[command(subcommand)]
         which: cmd::bench::BenchCommand,
@@ -196,7 +195,6 @@ fn main() -> ExitCode {
             print!("{}", config::DEFAULT_TOML);
             Ok(Code::Success)
         }
-        #[cfg(unix)]
         Command::Bench { which } => cmd::bench::run(which),
     };
     match result {

@@ -6,7 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 /// The crates in data-flow order (ARCHITECTURE.md's code map).
-const ORDER: [&str; 10] = [
+const ORDER: [&str; 11] = [
     "geom",
     "sensing",
     "semnet",
@@ -16,6 +16,7 @@ const ORDER: [&str; 10] = [
     "robotcode",
     "sim",
     "exec",
+    "bench",
     "semskill",
 ];
 

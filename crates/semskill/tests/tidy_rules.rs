@@ -37,7 +37,8 @@ const RULES: &[Rule] = &[
             "sensing/src/reader.rs",
             // A cell file names the cell; `Cell::load` reads it.
             "sim/src/cell.rs",
-            "planner/src/bench.rs",
+            // Suite folders, plan files and the working directories of timed child processes.
+            "bench/",
             "semskill/",
         ],
     },
@@ -49,9 +50,10 @@ const RULES: &[Rule] = &[
             // --time-limit
             "planner/src/solve.rs",
             "planner/src/search/mod.rs",
-            "planner/src/bench.rs",
             // timings in report.json
             "exec/src/study.rs",
+            // the benchmarks' figures
+            "bench/",
             "semskill/",
         ],
     },
@@ -79,13 +81,17 @@ const RULES: &[Rule] = &[
         name: "unsafe",
         why: "unsafe_code is denied outside the binary (workspace lints)",
         tokens: &["unsafe ", "unsafe{", "allow(unsafe_code)"],
-        allowed: &["semskill/src/main.rs", "semskill/src/cmd/bench"],
+        allowed: &["semskill/src/main.rs"],
     },
     Rule {
         name: "platform-specific APIs",
         why: "the binary builds on every platform Rust supports: such code sits behind cfg",
-        tokens: &["std::os::", "libc::", "windows_sys", "winapi"],
-        allowed: &["semskill/src/main.rs", "semskill/src/cmd/bench"],
+        tokens: &["std::os::", "libc::", "windows_sys", "winapi", "nix::"],
+        allowed: &[
+            "semskill/src/main.rs",
+            // process groups, signals and resource usage of timed child processes
+            "bench/src/process.rs",
+        ],
     },
 ];
 

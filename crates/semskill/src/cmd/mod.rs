@@ -1,10 +1,6 @@
 //! One module per subcommand, and the reading helpers they share.
 
-// The benchmarks time child processes through Unix APIs; other platforms build without them.
-#[cfg(unix)]
 pub mod bench;
-#[cfg(unix)]
-pub mod bench_study;
 pub mod graph;
 pub mod learn;
 pub mod plan;

@@ -1,13 +1,13 @@
 //! Solves the first problems of each IPC benchmark suite in `$SEMSKILL_BENCHMARKS` (a folder of
 //! suites, one folder each with `domain.pddl` and problems) and validates the plans. The suites
 //! are not redistributed with semskill, so these tests are ignored: run them with
-//! `SEMSKILL_BENCHMARKS=DIR cargo test -p planner --test benchmarks -- --ignored`; without the
+//! `SEMSKILL_BENCHMARKS=DIR cargo test -p bench --test benchmarks -- --ignored`; without the
 //! variable they fail, never pass silently.
 
 use std::path::PathBuf;
 use std::time::Duration;
 
-use planner::bench::suite_problems;
+use bench::suite::suite_problems;
 use planner::validate::{validate, Validation};
 use planner::{Engine, Options, SearchLimits, Status};
 

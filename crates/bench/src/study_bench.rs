@@ -1,36 +1,38 @@
-//! `semskill bench study`: the whole study timed phase by phase, on one thread (the baseline)
-//! and then on every core, in the same process, with the speed-up of each phase.
+//! `bench study`: the whole study timed phase by phase, on one thread (the baseline) and then on
+//! every core, in the same process, with the speed-up of each phase.
 //!
 //! The two runs must produce the same files byte for byte (rayon maps keep their order); the
 //! benchmark checks it, so a parallel speed-up never comes at the price of determinism.
 
-// Process and thread clocks, signals and wait4 through libc: Unix only (cmd/mod.rs).
-#![cfg(unix)]
-#![allow(unsafe_code)]
-
-use crate::exit::{bad_input, CmdResult, Code};
-use anyhow::Context;
+use crate::{load_average, Error};
+use cpu_time::ProcessTime;
 use exec::report::Timings;
+use std::io::Write;
 use std::time::{Duration, Instant};
 
-/// Targets of issue 4, printed beside the figures.
+/// The study's speed targets, printed beside the figures: learning + planning of the whole
+/// study, and the whole study with execution, in seconds.
 const TARGET_LEARN_PLAN_S: f64 = 1.0;
 const TARGET_TOTAL_S: f64 = 60.0;
 
+/// What `bench study` runs.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StudyBenchOptions {
+    /// The first N teachers (1..=8).
+    pub teachers: usize,
+    pub seed: u64,
+    /// Threads of the parallel run (None: the cores available).
+    pub threads: Option<usize>,
+}
+
 /// CPU time of the whole process (every thread), for the cores actually used.
-fn process_cpu_time() -> Duration {
-    // SAFETY: rusage is plain old data; getrusage writes only into it.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) } != 0 {
-        return Duration::ZERO;
-    }
-    let tv = |t: libc::timeval| {
-        Duration::new(
-            u64::try_from(t.tv_sec).unwrap_or(0),
-            u32::try_from(t.tv_usec).unwrap_or(0) * 1000,
-        )
-    };
-    tv(usage.ru_utime) + tv(usage.ru_stime)
+fn process_cpu_time() -> Result<Duration, Error> {
+    ProcessTime::try_now()
+        .map(|t| t.as_duration())
+        .map_err(|e| Error::Clock {
+            clock: "the process CPU clock",
+            message: e.to_string(),
+        })
 }
 
 struct Measured {
@@ -42,16 +44,18 @@ struct Measured {
     planned: usize,
 }
 
-fn measure(config: &exec::StudyConfig, threads: usize) -> anyhow::Result<Measured> {
+fn measure(config: &exec::StudyConfig, threads: usize) -> Result<Measured, Error> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .context("building the thread pool")?;
-    let cpu0 = process_cpu_time();
+        .map_err(|e| Error::Study(format!("building the thread pool: {e}")))?;
+    let cpu0 = process_cpu_time()?;
     let t0 = Instant::now();
-    let output = pool.install(|| exec::run_study(config, &|_| {}))?;
+    let output = pool
+        .install(|| exec::run_study(config, &|_| {}))
+        .map_err(|e| Error::Study(e.to_string()))?;
     let wall = t0.elapsed();
-    let cpu = process_cpu_time().saturating_sub(cpu0);
+    let cpu = process_cpu_time()?.saturating_sub(cpu0);
     let report = output.report;
     // report.json and report.txt carry the timings: the only bytes allowed to differ.
     let files = output
@@ -69,33 +73,48 @@ fn measure(config: &exec::StudyConfig, threads: usize) -> anyhow::Result<Measure
     })
 }
 
-pub fn run(teachers: usize, seed: u64, threads: Option<usize>) -> CmdResult {
+/// Runs `bench study`, writing its report to `out` and telling `progress` which run starts;
+/// [`Error::Nondeterministic`] (after the report) when the two runs wrote different files.
+pub fn run(
+    options: &StudyBenchOptions,
+    out: &mut dyn Write,
+    progress: &dyn Fn(&str),
+) -> Result<(), Error> {
+    let teachers = options.teachers;
+    let seed = options.seed;
     if !(1..=8).contains(&teachers) {
-        return Err(bad_input(format!(
-            "--teachers: {teachers} is not in 1..=8 (the study has eight teachers)"
-        )));
+        return Err(Error::Option {
+            option: "--teachers",
+            message: format!("{teachers} is not in 1..=8 (the study has eight teachers)"),
+        });
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = threads.unwrap_or(cores);
+    let threads = options.threads.unwrap_or(cores);
     if threads == 0 {
-        return Err(bad_input("--threads: expected at least 1"));
+        return Err(Error::Option {
+            option: "--threads",
+            message: "expected at least 1".into(),
+        });
     }
     let config = exec::StudyConfig {
         seed,
         teachers,
         ..exec::StudyConfig::default()
     };
-    println!(
+    say!(
+        out,
         "semskill bench study (release build expected; {teachers} teacher(s), seed {seed}; {cores} core(s) available; load average {} at start)",
-        super::bench::load_average()
+        load_average()
     );
-    eprintln!("semskill: bench study: baseline run on 1 thread");
+    out.flush().map_err(Error::output)?;
+    progress("baseline run on 1 thread");
     let one = measure(&config, 1)?;
-    eprintln!("semskill: bench study: run on {threads} threads");
+    progress(&format!("run on {threads} threads"));
     let many = measure(&config, threads)?;
 
-    println!();
-    println!(
+    say!(out);
+    say!(
+        out,
         "{:<10} {:>12} {:>12} {:>9}",
         "phase",
         "1 thread s",
@@ -111,11 +130,16 @@ pub fn run(teachers: usize, seed: u64, threads: Option<usize>) -> CmdResult {
         ("total", one.timings.total_s, many.timings.total_s),
     ];
     for (phase, a, b) in rows {
-        println!("{phase:<10} {a:>12.3} {b:>12.3} {:>8.2}x", a / b.max(1e-9));
+        say!(
+            out,
+            "{phase:<10} {a:>12.3} {b:>12.3} {:>8.2}x",
+            a / b.max(1e-9)
+        );
     }
     let utilisation = |m: &Measured| m.cpu.as_secs_f64() / m.wall.as_secs_f64().max(1e-9);
-    println!();
-    println!(
+    say!(out);
+    say!(
+        out,
         "cpu time: {:.1} s on 1 thread, {:.1} s on {threads} ({:.2} and {:.2} cores busy on average;\n  fewer than {threads} busy on {threads} threads means other processes held the cores)",
         one.cpu.as_secs_f64(),
         many.cpu.as_secs_f64(),
@@ -123,7 +147,8 @@ pub fn run(teachers: usize, seed: u64, threads: Option<usize>) -> CmdResult {
         utilisation(&many)
     );
     let identical = one.files == many.files;
-    println!(
+    say!(
+        out,
         "outputs of the two runs: {} ({} files: recordings, domains, problems, plans, programs)",
         if identical {
             "byte-identical"
@@ -132,17 +157,21 @@ pub fn run(teachers: usize, seed: u64, threads: Option<usize>) -> CmdResult {
         },
         many.files.len()
     );
-    println!(
+    say!(
+        out,
         "result: planned {}, executed {} (as `semskill study` reports)",
-        many.planned, many.executed
+        many.planned,
+        many.executed
     );
     let learn_plan = many.timings.learn_s + many.timings.plan_s;
-    println!();
-    println!(
+    say!(out);
+    say!(
+        out,
         "  target: learning + planning of the whole study <= {TARGET_LEARN_PLAN_S:.0} s: {learn_plan:.3} s ({})",
         if learn_plan <= TARGET_LEARN_PLAN_S { "met" } else { "NOT met" }
     );
-    println!(
+    say!(
+        out,
         "  target: the whole study with execution <= {TARGET_TOTAL_S:.0} s: {:.1} s ({})",
         many.timings.total_s,
         if many.timings.total_s <= TARGET_TOTAL_S {
@@ -152,10 +181,31 @@ pub fn run(teachers: usize, seed: u64, threads: Option<usize>) -> CmdResult {
         }
     );
     if !identical {
-        return Err(anyhow::anyhow!(
-            "the 1-thread and {threads}-thread studies wrote different files: parallelism broke determinism"
-        )
-        .into());
+        return Err(Error::Nondeterministic { threads });
     }
-    Ok(Code::Success)
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_out_of_range_are_refused_before_the_study_runs() {
+        let mut out = Vec::new();
+        let options = |teachers, threads| StudyBenchOptions {
+            teachers,
+            seed: 1,
+            threads,
+        };
+        for (bad, option) in [
+            (options(0, None), "--teachers"),
+            (options(9, None), "--teachers"),
+            (options(2, Some(0)), "--threads"),
+        ] {
+            let error = run(&bad, &mut out, &|_| {}).unwrap_err().to_string();
+            assert!(error.starts_with(&format!("{option}: ")), "{error}");
+        }
+        assert!(out.is_empty());
+    }
 }

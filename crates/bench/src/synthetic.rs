@@ -1,4 +1,5 @@
-//! A synthetic scene of any size (cubes on a grid, some stacked) for benchmarks of the update.
+//! A synthetic scene of any size (cubes on a grid, some stacked) for `bench core`'s timing of the
+//! network update.
 
 use geom::Pose;
 use sensing::{ClassDecl, Frame, Header, ObjectObs, SpotDecl};
@@ -62,4 +63,28 @@ pub fn synthetic_grid_scene(objects: usize) -> (Header, Frame) {
         event: None,
     };
     (header, frame)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use semnet::network::{IS_CLEAR_FROM_TOP, IS_OCCUPYING_SPOT, IS_SPOT_EMPTY, IS_STACKED_ON};
+    use semnet::{NetworkConfig, SemanticNetwork, Triplet};
+
+    #[test]
+    fn the_synthetic_grid_scene_grounds_as_built() {
+        let (header, frame) = synthetic_grid_scene(100);
+        let mut net = SemanticNetwork::new(&header, &NetworkConfig::builtin());
+        net.update(&frame);
+        let s = net.snapshot();
+        let count = |p: &str| s.triplets.iter().filter(|t| t.predicate == p).count();
+        assert_eq!(count(IS_STACKED_ON), 100 / 3);
+        assert_eq!(count(IS_OCCUPYING_SPOT), 100 - 100 / 3);
+        assert_eq!(count(IS_SPOT_EMPTY), 0);
+        assert_eq!(count(IS_CLEAR_FROM_TOP), 100 - 100 / 3);
+        assert!(s
+            .triplets
+            .contains(&Triplet::binary(IS_STACKED_ON, "cube_2", "cube_1")));
+        assert_eq!(header.spots.len(), 100 - 100 / 3);
+    }
 }

@@ -1,6 +1,6 @@
-//! Library side of `semskill bench planner`: solve every problem of a suite folder and report
-//! per-problem figures (wall time of parse + ground + search, plan length, expanded states,
-//! memory estimate) and a summary.
+//! PDDL benchmark suites: list the problems of a suite folder, solve each one in this process
+//! and report per-problem figures (wall time of parse + ground + search, plan length, expanded
+//! states, memory estimate) and a summary.
 //!
 //! Suite layouts: `domain.pddl` beside `p*.pddl` / `prob*.pddl` / any other `*.pddl`, or beside
 //! an `instances/` folder; a problem with its own domain file (`<stem>-domain.pddl`,
@@ -10,8 +10,9 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use crate::search::SearchLimits;
-use crate::solve::{Planner, Status};
+use crate::Error;
+use planner::search::SearchLimits;
+use planner::solve::{Planner, Status};
 
 /// One problem of a suite: its domain file and problem file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -76,14 +77,6 @@ pub struct Summary {
     pub total_plan_length: usize,
 }
 
-/// Why a suite folder could not be listed.
-#[derive(Debug, thiserror::Error)]
-#[error("{path}: {message}")]
-pub struct SuiteError {
-    pub path: String,
-    pub message: String,
-}
-
 /// Natural order: digit runs compare by value, so `p2` sorts before `p10`.
 fn natural_key(name: &str) -> Vec<(String, u64)> {
     let mut out = Vec::new();
@@ -107,8 +100,8 @@ fn natural_key(name: &str) -> Vec<(String, u64)> {
     out
 }
 
-fn pddl_files(dir: &Path) -> Result<Vec<PathBuf>, SuiteError> {
-    let entries = std::fs::read_dir(dir).map_err(|e| SuiteError {
+fn pddl_files(dir: &Path) -> Result<Vec<PathBuf>, Error> {
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::Suite {
         path: dir.display().to_string(),
         message: e.to_string(),
     })?;
@@ -130,7 +123,7 @@ fn is_domain_file(p: &Path) -> bool {
 }
 
 /// Lists the problems of a suite folder with the domain file each one uses.
-pub fn suite_problems(dir: &Path) -> Result<Vec<SuiteProblem>, SuiteError> {
+pub fn suite_problems(dir: &Path) -> Result<Vec<SuiteProblem>, Error> {
     let mut files = pddl_files(dir)?;
     let instances = dir.join("instances");
     if instances.is_dir() {
@@ -161,7 +154,7 @@ pub fn suite_problems(dir: &Path) -> Result<Vec<SuiteProblem>, SuiteError> {
             Some(d) => d,
             None if shared_domain.is_file() => shared_domain.clone(),
             None => {
-                return Err(SuiteError {
+                return Err(Error::Suite {
                     path: problem.display().to_string(),
                     message: "no domain.pddl for this problem".into(),
                 })
@@ -173,7 +166,7 @@ pub fn suite_problems(dir: &Path) -> Result<Vec<SuiteProblem>, SuiteError> {
         });
     }
     if out.is_empty() {
-        return Err(SuiteError {
+        return Err(Error::Suite {
             path: dir.display().to_string(),
             message: "no problem files (*.pddl besides the domain)".into(),
         });
@@ -254,8 +247,8 @@ pub fn run_problem(entry: &SuiteProblem, planner: &Planner, limits: SearchLimits
 }
 
 /// Solves every problem of the suite in `dir` (natural file order).
-pub fn run_suite(dir: &Path, options: &BenchOptions) -> Result<Vec<ProblemRow>, SuiteError> {
-    let planner = Planner::from_config(&options.config).map_err(|e| SuiteError {
+pub fn run_suite(dir: &Path, options: &BenchOptions) -> Result<Vec<ProblemRow>, Error> {
+    let planner = Planner::from_config(&options.config).map_err(|e| Error::Suite {
         path: dir.display().to_string(),
         message: e.to_string(),
     })?;

@@ -1,12 +1,13 @@
-//! Runs the planner over benchmark suite folders and prints per-problem rows and a summary.
+//! Runs the planner over benchmark suite folders in this process and prints per-problem rows
+//! and a summary (`semskill bench planner` runs each problem in a child process instead).
 //!
-//! `cargo run --release -p planner --example bench -- [--config NAME] [--time-limit S]
-//!  [--max N] DIR…`
+//! `cargo run --release -p bench --example bench -- [--config NAME] [--time-limit S]
+//!  [--max N] [--quiet] DIR…`
 
 use std::path::PathBuf;
 use std::time::Duration;
 
-use planner::bench::{run_suite, summarize, BenchOptions};
+use bench::suite::{run_suite, summarize, BenchOptions};
 
 fn main() {
     let mut options = BenchOptions::default();
