@@ -241,6 +241,34 @@ fn a_competitor_writing_sas_plan_is_counted_by_its_action_lines() {
 }
 
 #[test]
+fn each_run_reports_its_own_peak_memory_not_the_largest_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    suite(dir.path(), &[("p1.pddl", P1), ("p2.pddl", P1)]);
+    // On p1 only, the competitor holds ~50 MB (sort keeps the whole unterminated line); the
+    // kernel keeps the largest child's peak for the whole process, so every later run would
+    // show at least that much if the runs were not measured one child per measurer.
+    let competitor = "case \"$2\" in *p1.pddl) head -c 50000000 /dev/zero | sort > /dev/null;; esac; echo '(a)' > sas_plan #";
+    let run = semskill(&[
+        "bench",
+        "planner",
+        dir.path().to_str().unwrap(),
+        "--vs",
+        competitor,
+    ]);
+    assert_eq!(run.status.code(), Some(0), "{}", text(&run.stderr));
+    let out = text(&run.stdout);
+    let peak = |problem: &str, field: usize| -> f64 {
+        let f = fields(row(&out, problem));
+        assert_eq!(f[9], "solved", "{f:?}");
+        f[field].parse().unwrap()
+    };
+    // Fields 8 and 13: our peak_MB and theirs.
+    assert!(peak("p1.pddl", 13) > 40.0, "{out}");
+    assert!(peak("p2.pddl", 13) < 20.0, "{out}");
+    assert!(peak("p2.pddl", 8) < 20.0, "{out}");
+}
+
+#[test]
 fn planner_refuses_a_folder_without_problems() {
     let dir = tempfile::tempdir().unwrap();
     let run = semskill(&["bench", "planner", dir.path().to_str().unwrap()]);
