@@ -8,8 +8,8 @@
 //! process (`semskill bench measure`) whose one child is the command, which reports that child's
 //! figures as one JSON line. The benchmark runs measurers one at a time.
 //!
-//! Unix only: process groups, signals and resource usage. Elsewhere every function here answers
-//! [`Error::Unsupported`].
+//! Unix only: process groups, signals and resource usage. Elsewhere every function here that
+//! starts or measures a process answers [`Error::Unsupported`].
 
 use crate::Error;
 use serde::{Deserialize, Serialize};
