@@ -133,7 +133,7 @@ mod unix {
     }
 
     /// Peak memory in kilobytes (Apple's kernels report bytes).
-    fn kilobytes(max_rss: i64) -> u64 {
+    fn kilobytes(max_rss: std::ffi::c_long) -> u64 {
         let value = u64::try_from(max_rss).unwrap_or(0);
         if cfg!(target_vendor = "apple") {
             value / 1024
@@ -205,7 +205,7 @@ mod unix {
             ending,
             // The largest of every child reaped so far: this child's own figure in a measurer,
             // whose only child it is.
-            max_rss_kb: kilobytes(after.max_rss().into()),
+            max_rss_kb: kilobytes(after.max_rss()),
         })
     }
 
