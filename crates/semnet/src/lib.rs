@@ -10,7 +10,6 @@ pub mod network;
 pub mod plausibility;
 pub mod scene;
 pub mod svg;
-mod synthetic;
 pub mod triplet;
 pub mod vocab;
 
@@ -19,6 +18,5 @@ pub use dot::to_dot;
 pub use error::Error;
 pub use network::SemanticNetwork;
 pub use plausibility::{check_scene, PlausibilityConfig};
-pub use synthetic::synthetic_grid_scene;
 pub use triplet::{NodeInfo, NodeKind, Snapshot, Triplet};
 pub use vocab::{class_predicate, PredicateInfo, Vocabulary};

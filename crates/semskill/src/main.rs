@@ -189,7 +189,6 @@ enum Command {
     /// Print the embedded default configuration (TOML).
     Config,
     /// Benchmarks: `core` (network update, learning), `planner` (a PDDL suite), `study` (the whole study).
-    #[cfg(unix)]
     Bench {
         #[command(subcommand)]
         which: cmd::bench::BenchCommand,
@@ -312,7 +311,6 @@ fn main() -> ExitCode {
             force,
         ),
         Command::Config => fsutil::print(config::DEFAULT_TOML).map(|()| Code::Success),
-        #[cfg(unix)]
         Command::Bench { which } => cmd::bench::run(which),
         Command::Scene {
             recording,
