@@ -1,25 +1,26 @@
 //! The semantic network G_k and its update G_{k+1} = h(G_k, y_k) (docs/method.md §1–2).
 //!
-//! Nodes: the gripper, the header's spots, every object ever seen. Geometric predicates
-//! (`is_occupying_spot`, `is_holding`, `is_stacked_on`) are hysteresis automata, one per grounded
-//! candidate; the unary ones are derived from them so that they inherit the hysteresis:
-//! `is_spot_empty(s)` ⇔ no `is_occupying_spot(_, s)`, `is_gripper_empty(g)` ⇔ no
-//! `is_holding(g, _)`, `is_clear_from_top(o)` ⇔ no `is_stacked_on(_, o)`.
+//! Nodes: the gripper, the header's spots, every object ever seen. The predicates of Table 3
+//! are grounded in `predicates.rs` (hysteresis automata, one per candidate), their candidates
+//! come from the grid index in `grid.rs`, and the tabletop priors that shape a snapshot's poses
+//! are in `priors.rs`; this file holds the nodes, the update and the snapshot.
 //!
 //! Perception: each object's pose is filtered over its last observations (see `filter.rs`).
 //! An object missing from a frame keeps its last pose, so its predicates keep their state. A held
 //! object is filtered in the gripper's frame and follows the gripper, seen or not; an object held
 //! is neither occupying a spot nor stacked (its automata are cleared at the grasp).
-//!
-//! Speed: candidates for `is_stacked_on`, `is_occupying_spot` and `is_holding` come from uniform
-//! grids on (x, y), so an update costs O(objects) for scenes of bounded density, not O(objects²).
-//! Automata exist only for candidates that are true or about to switch; the scratch buffers are
-//! reused across frames.
 
 use crate::config::NetworkConfig;
 use crate::filter::PoseFilter;
-use crate::geometry::{self, Shape};
+use crate::geometry::Shape;
+use crate::grid::{self, ObjectGrid, SpotGrid};
 use crate::hysteresis::Automaton;
+use crate::predicates::Grasp;
+pub use crate::predicates::{
+    IS_CLEAR_FROM_TOP, IS_GRIPPER_EMPTY, IS_HOLDING, IS_OCCUPYING_SPOT, IS_SPOT_EMPTY,
+    IS_STACKED_ON,
+};
+use crate::priors;
 use crate::triplet::{NodeInfo, NodeKind, Snapshot, Triplet};
 use crate::vocab::{class_predicate, Vocabulary};
 use geom::Pose;
@@ -31,7 +32,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 /// keys used here (grid cells, ids), and fixed, so nothing in the crate depends on per-process
 /// randomness. Not DoS-resistant, which a perception stream on a robot cell does not need.
 #[derive(Debug, Clone, Copy, Default)]
-struct FxHasher {
+pub(crate) struct FxHasher {
     hash: u64,
 }
 
@@ -75,159 +76,62 @@ impl Hasher for FxHasher {
 }
 
 type FixedState = BuildHasherDefault<FxHasher>;
-type FixedMap<K, V> = HashMap<K, V, FixedState>;
-
-/// Predicate names of Table 3 as grounded here.
-pub const IS_OCCUPYING_SPOT: &str = "is_occupying_spot";
-pub const IS_SPOT_EMPTY: &str = "is_spot_empty";
-pub const IS_HOLDING: &str = "is_holding";
-pub const IS_GRIPPER_EMPTY: &str = "is_gripper_empty";
-pub const IS_STACKED_ON: &str = "is_stacked_on";
-pub const IS_CLEAR_FROM_TOP: &str = "is_clear_from_top";
-
-/// A spot cell list longer than this goes to the list checked against every object instead:
-/// a huge footprint must not allocate millions of cells.
-const MAX_CELLS_PER_SPOT: i64 = 4096;
-
-type CellKey = (i64, i64);
-
-fn cell_key(cell_m: f64, x: f64, y: f64) -> CellKey {
-    // `as` saturates: far-away coordinates land in an edge cell, never panic.
-    ((x / cell_m).floor() as i64, (y / cell_m).floor() as i64)
-}
+pub(crate) type FixedMap<K, V> = HashMap<K, V, FixedState>;
 
 /// One object node.
 #[derive(Debug, Clone)]
-struct ObjectState {
-    id: String,
-    class: String,
-    size_m: [f64; 3],
+pub(crate) struct ObjectState {
+    pub id: String,
+    pub class: String,
+    pub size_m: [f64; 3],
     /// In the world while free, in the gripper frame while held.
-    filter: PoseFilter,
+    pub filter: PoseFilter,
     /// The current world estimate.
-    shape: Shape,
-    first_seen_frame: u64,
+    pub shape: Shape,
+    pub first_seen_frame: u64,
     /// Last frame in which this object was observed (to skip duplicates within a frame).
-    seen_in_frame: Option<u64>,
+    pub seen_in_frame: Option<u64>,
     /// `is_occupying_spot(self, spot)` automata that are true or pending, by spot index.
-    on_spots: Vec<(usize, Automaton)>,
+    pub on_spots: Vec<(usize, Automaton)>,
     /// `is_stacked_on(self, lower)` automata that are true or pending, by object index.
-    on_objects: Vec<(usize, Automaton)>,
-}
-
-/// The gripper's `is_holding` automaton. At most one object is held: while one is, no other is
-/// a candidate; while none is, only the best candidate (deepest inside its box) dwells.
-#[derive(Debug, Clone, Default)]
-struct Grasp {
-    held: Option<usize>,
-    /// The candidate being grasped (or the held object being released) and since when.
-    pending: Option<(usize, f64)>,
+    pub on_objects: Vec<(usize, Automaton)>,
 }
 
 /// A spot of the header, as the network uses it.
 #[derive(Debug, Clone)]
-struct Spot {
-    id: String,
-    world_from_spot: Pose,
-    half_m: [f64; 2],
-}
-
-/// A uniform grid over (x, y) rebuilt every frame without allocating: entries sorted by cell,
-/// so the three cells (x, y − 1 … y + 1) of a row are one contiguous run found by bisection.
-#[derive(Debug, Clone, Default)]
-struct ObjectGrid {
-    entries: Vec<(CellKey, usize)>,
-}
-
-impl ObjectGrid {
-    fn rebuild(&mut self, cell_m: f64, objects: &[ObjectState]) {
-        self.entries.clear();
-        for (index, object) in objects.iter().enumerate() {
-            let c = object.shape.centre();
-            self.entries.push((cell_key(cell_m, c.x, c.y), index));
-        }
-        // Nearly sorted from one frame to the next, which the sort exploits.
-        self.entries.sort_unstable();
-    }
-
-    /// Calls `visit(members, rows)` once per occupied cell: its objects, and the three runs of
-    /// entries covering the 3 × 3 cells around it. One forward cursor per row makes the whole
-    /// sweep O(objects), where a search per object would cost O(objects · log objects).
-    fn for_each_cell(&self, mut visit: impl FnMut(&[(CellKey, usize)], [&[(CellKey, usize)]; 3])) {
-        let e = &self.entries;
-        let mut cursors = [0usize; 3];
-        let mut start = 0;
-        while start < e.len() {
-            let key = e[start].0;
-            let mut end = start + 1;
-            while end < e.len() && e[end].0 == key {
-                end += 1;
-            }
-            let mut rows: [&[(CellKey, usize)]; 3] = [&[]; 3];
-            for (row, dx) in (-1i64..=1).enumerate() {
-                let x = key.0.saturating_add(dx);
-                let low = (x, key.1.saturating_sub(1));
-                let high = (x, key.1.saturating_add(1));
-                let mut first = cursors[row];
-                while first < e.len() && e[first].0 < low {
-                    first += 1;
-                }
-                cursors[row] = first;
-                let mut stop = first;
-                while stop < e.len() && e[stop].0 <= high {
-                    stop += 1;
-                }
-                rows[row] = &e[first..stop];
-            }
-            visit(&e[start..end], rows);
-            start = end;
-        }
-    }
-
-    /// Objects in the 3 × 3 cells around `key`.
-    fn near(&self, key: CellKey) -> impl Iterator<Item = usize> + '_ {
-        (-1i64..=1).flat_map(move |dx| {
-            let x = key.0.saturating_add(dx);
-            let low = (x, key.1.saturating_sub(1));
-            let high = (x, key.1.saturating_add(1));
-            let start = self.entries.partition_point(|(k, _)| *k < low);
-            self.entries[start..]
-                .iter()
-                .take_while(move |(k, _)| *k <= high)
-                .map(|(_, index)| *index)
-        })
-    }
+pub(crate) struct Spot {
+    pub id: String,
+    pub world_from_spot: Pose,
+    pub half_m: [f64; 2],
 }
 
 /// The semantic network of one recording: update it frame by frame, read snapshots.
 #[derive(Debug, Clone)]
 pub struct SemanticNetwork {
-    config: NetworkConfig,
-    gripper_id: String,
-    classes: BTreeMap<String, [f64; 3]>,
-    spots: Vec<Spot>,
-    /// Cells → spots whose footprint (grown by the leave margin) may reach an object there.
-    spot_cells: FixedMap<CellKey, Vec<usize>>,
-    /// Spots too large for the grid, checked against every object.
-    spots_everywhere: Vec<usize>,
+    pub(crate) config: NetworkConfig,
+    pub(crate) gripper_id: String,
+    pub(crate) classes: BTreeMap<String, [f64; 3]>,
+    pub(crate) spots: Vec<Spot>,
+    /// The spots by the grid cells their footprint, grown by the leave margin, may reach.
+    pub(crate) spot_grid: SpotGrid,
     /// Ids that objects may not take (the gripper's and the spots').
-    reserved_ids: HashSet<String, FixedState>,
+    pub(crate) reserved_ids: HashSet<String, FixedState>,
     /// The header's fixtures: object ids declared fixed, and classes declared fixed.
-    fixed_objects: BTreeSet<String>,
-    fixed_classes: BTreeSet<String>,
+    pub(crate) fixed_objects: BTreeSet<String>,
+    pub(crate) fixed_classes: BTreeSet<String>,
 
-    objects: Vec<ObjectState>,
-    object_index: FixedMap<String, usize>,
-    world_from_gripper: Pose,
-    gripper_closed: bool,
-    time_s: f64,
-    frames: u64,
-    ignored_observations: u64,
+    pub(crate) objects: Vec<ObjectState>,
+    pub(crate) object_index: FixedMap<String, usize>,
+    pub(crate) world_from_gripper: Pose,
+    pub(crate) gripper_closed: bool,
+    pub(crate) time_s: f64,
+    pub(crate) frames: u64,
+    pub(crate) ignored_observations: u64,
 
-    grasp: Grasp,
+    pub(crate) grasp: Grasp,
 
-    cell_m: f64,
-    grid: ObjectGrid,
+    pub(crate) cell_m: f64,
+    pub(crate) grid: ObjectGrid,
 }
 
 impl SemanticNetwork {
@@ -270,27 +174,14 @@ impl SemanticNetwork {
         }
 
         // The cell must hold every candidate pair within the 3 × 3 neighbourhood: two boxes
-        // whose footprints may still count as overlapping, or the tool centre point near a box.
-        let max_half_diagonal = classes
-            .values()
-            .map(|s| {
-                let h = s.map(|v| if v.is_finite() { v.abs() / 2.0 } else { 0.0 });
-                (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt()
-            })
-            .fold(0.0, f64::max)
-            .min(crate::config::MAX_THRESHOLD_M);
-        let stack_reach =
-            2.0 * max_half_diagonal + (-config.is_stacked_on.overlap_leave_m).max(0.0);
-        let grasp_reach = max_half_diagonal + config.is_holding.grasp_leave_m.max(0.0);
-        let cell_m = stack_reach.max(grasp_reach).max(0.01);
+        let cell_m = grid::cell_size_m(&classes, config);
 
         let mut network = SemanticNetwork {
             config: config.clone(),
             gripper_id: header.gripper_id.clone(),
             classes,
             spots,
-            spot_cells: FixedMap::default(),
-            spots_everywhere: Vec::new(),
+            spot_grid: SpotGrid::default(),
             reserved_ids,
             fixed_objects: header.fixed_objects.clone(),
             fixed_classes: header
@@ -320,19 +211,7 @@ impl SemanticNetwork {
         for (index, spot) in self.spots.iter().enumerate() {
             let radius = (spot.half_m[0].powi(2) + spot.half_m[1].powi(2)).sqrt() + margin;
             let c = spot.world_from_spot.translation.vector;
-            let low = cell_key(self.cell_m, c.x - radius, c.y - radius);
-            let high = cell_key(self.cell_m, c.x + radius, c.y + radius);
-            let nx = high.0.saturating_sub(low.0).saturating_add(1);
-            let ny = high.1.saturating_sub(low.1).saturating_add(1);
-            if nx.saturating_mul(ny) > MAX_CELLS_PER_SPOT {
-                self.spots_everywhere.push(index);
-                continue;
-            }
-            for x in low.0..=high.0 {
-                for y in low.1..=high.1 {
-                    self.spot_cells.entry((x, y)).or_default().push(index);
-                }
-            }
+            self.spot_grid.insert(self.cell_m, index, &c, radius);
         }
     }
 
@@ -377,7 +256,8 @@ impl SemanticNetwork {
 
         self.absorb_observations(frame, now);
         self.refresh_held_shape();
-        self.grid.rebuild(self.cell_m, &self.objects);
+        self.grid
+            .rebuild(self.cell_m, self.objects.iter().map(|o| o.shape.centre()));
         self.update_grasp(t, now);
         self.update_occupying(t, now);
         self.update_stacked(t, now);
@@ -403,10 +283,7 @@ impl SemanticNetwork {
                 }
                 None => {
                     let size_m = self.class_size(&obs.class);
-                    let mut pose = obs.world_from_object;
-                    if upright {
-                        pose.rotation = geometry::upright(&pose.rotation);
-                    }
+                    let pose = priors::upright_prior(upright, obs.world_from_object);
                     let index = self.objects.len();
                     self.objects.push(ObjectState {
                         id: obs.id.clone(),
@@ -445,10 +322,7 @@ impl SemanticNetwork {
                 object.filter.push(&gripper_from_object, jump);
             } else {
                 object.filter.push(&obs.world_from_object, jump);
-                let mut pose = *object.filter.estimate();
-                if upright {
-                    pose.rotation = geometry::upright(&pose.rotation);
-                }
+                let pose = priors::upright_prior(upright, *object.filter.estimate());
                 object.shape = Shape::new(pose, object.size_m);
             }
         }
@@ -468,188 +342,6 @@ impl SemanticNetwork {
         // An undeclared class (the reader rejects it; code may not) is a point: it can be held
         // and placed, but offers no footprint to stack on.
         self.classes.get(class).copied().unwrap_or([0.0; 3])
-    }
-
-    fn is_immediate(&self, now: u64, object: usize) -> bool {
-        now == 0 || self.objects[object].first_seen_frame == now
-    }
-
-    fn update_grasp(&mut self, t: f64, now: u64) {
-        let hysteresis = self.config.hysteresis;
-        let config = self.config.is_holding.clone();
-        let tcp = self.world_from_gripper.translation.vector;
-        let closed = self.gripper_closed;
-
-        if let Some(held) = self.grasp.held {
-            let excess = geometry::box_excess(&self.objects[held].shape, &tcp);
-            let level = geometry::grasp_level(excess, closed, &config);
-            let releasing = if hysteresis {
-                level.leave
-            } else {
-                !level.midpoint
-            };
-            if !releasing {
-                self.grasp.pending = None;
-                return;
-            }
-            let since = match self.grasp.pending {
-                Some((object, since)) if object == held => since,
-                _ => t,
-            };
-            if hysteresis && t - since < config.dwell_s - 1e-9 {
-                self.grasp.pending = Some((held, since));
-                return;
-            }
-            self.release(held);
-            // The gripper may close on another object in the same frame only after opening.
-            return;
-        }
-
-        // The best candidate: deepest inside its box (smallest excess), ties by id.
-        let key = cell_key(self.cell_m, tcp.x, tcp.y);
-        let mut best: Option<(f64, usize)> = None;
-        for index in self.grid.near(key) {
-            let excess = geometry::box_excess(&self.objects[index].shape, &tcp);
-            let level = geometry::grasp_level(excess, closed, &config);
-            let eligible = if !hysteresis || self.is_immediate(now, index) {
-                level.midpoint
-            } else {
-                level.enter
-            };
-            if !eligible {
-                continue;
-            }
-            let better = match best {
-                None => true,
-                Some((best_excess, best_index)) => {
-                    excess < best_excess
-                        || (excess == best_excess
-                            && self.objects[index].id < self.objects[best_index].id)
-                }
-            };
-            if better {
-                best = Some((excess, index));
-            }
-        }
-        let Some((_, candidate)) = best else {
-            self.grasp.pending = None;
-            return;
-        };
-        let immediate = !hysteresis || self.is_immediate(now, candidate);
-        let since = match self.grasp.pending {
-            Some((object, since)) if object == candidate => since,
-            _ => t,
-        };
-        if !immediate && t - since < config.dwell_s - 1e-9 {
-            self.grasp.pending = Some((candidate, since));
-            return;
-        }
-        self.grab(candidate);
-    }
-
-    /// The grasp became true: capture gripper_from_object, and clear the object's spatial
-    /// predicates (a held object neither occupies a spot nor is stacked).
-    fn grab(&mut self, index: usize) {
-        self.grasp = Grasp {
-            held: Some(index),
-            pending: None,
-        };
-        let gripper_from_object =
-            self.world_from_gripper.inverse() * self.objects[index].shape.world_from_object;
-        let object = &mut self.objects[index];
-        object.filter.reset(&gripper_from_object);
-        object.on_spots.clear();
-        object.on_objects.clear();
-    }
-
-    /// The grasp became false: the object stays where the gripper left it until seen again.
-    fn release(&mut self, index: usize) {
-        self.grasp = Grasp::default();
-        let object = &mut self.objects[index];
-        let mut pose = object.shape.world_from_object;
-        object.filter.reset(&pose);
-        if self.config.filter.upright_prior {
-            pose.rotation = geometry::upright(&pose.rotation);
-        }
-        object.shape = Shape::new(pose, object.size_m);
-    }
-
-    fn update_occupying(&mut self, t: f64, now: u64) {
-        let hysteresis = self.config.hysteresis;
-        let config = &self.config.is_occupying_spot;
-        let dwell = config.dwell_s;
-        let held = self.grasp.held;
-        for (index, object) in self.objects.iter_mut().enumerate() {
-            if held == Some(index) {
-                continue;
-            }
-            let shape = &object.shape;
-            for (spot, automaton) in object.on_spots.iter_mut() {
-                let s = &self.spots[*spot];
-                let level = geometry::spot_level(shape, &s.world_from_spot, s.half_m, config);
-                automaton.step(t, level, hysteresis, dwell);
-            }
-            let c = shape.centre();
-            let key = cell_key(self.cell_m, c.x, c.y);
-            let in_cell = self.spot_cells.get(&key).map(Vec::as_slice).unwrap_or(&[]);
-            let immediate = now == 0 || object.first_seen_frame == now;
-            for &spot in in_cell.iter().chain(self.spots_everywhere.iter()) {
-                if object.on_spots.iter().any(|(known, _)| *known == spot) {
-                    continue;
-                }
-                let s = &self.spots[spot];
-                let level = geometry::spot_level(shape, &s.world_from_spot, s.half_m, config);
-                let automaton = Automaton::first(t, level, immediate, hysteresis, dwell);
-                if automaton.is_live() {
-                    object.on_spots.push((spot, automaton));
-                }
-            }
-            object.on_spots.retain(|(_, a)| a.is_live());
-        }
-    }
-
-    fn update_stacked(&mut self, t: f64, now: u64) {
-        let hysteresis = self.config.hysteresis;
-        let config = self.config.is_stacked_on.clone();
-        let dwell = config.dwell_s;
-        let held = self.grasp.held;
-        let objects = &mut self.objects;
-        self.grid.for_each_cell(|members, rows| {
-            for &(_, upper) in members {
-                if held == Some(upper) {
-                    continue;
-                }
-                // Taken out and put back so the other objects can be read meanwhile; the
-                // vector keeps its capacity, so nothing is allocated in a steady scene.
-                let mut automata = std::mem::take(&mut objects[upper].on_objects);
-                let a = &objects[upper].shape;
-                for (lower, automaton) in automata.iter_mut() {
-                    let level = geometry::stack_level(a, &objects[*lower].shape, &config);
-                    automaton.step(t, level, hysteresis, dwell);
-                }
-                let c = a.centre();
-                for &(_, lower) in rows.iter().flat_map(|row| row.iter()) {
-                    let b = &objects[lower].shape;
-                    // Resting on top means the centre is higher; this halves the pairs.
-                    if lower == upper || c.z <= b.centre().z {
-                        continue;
-                    }
-                    if automata.iter().any(|(known, _)| *known == lower) {
-                        continue;
-                    }
-                    let level = geometry::stack_level(a, b, &config);
-                    let immediate = now == 0
-                        || objects[upper].first_seen_frame == now
-                        || objects[lower].first_seen_frame == now;
-                    let automaton = Automaton::first(t, level, immediate, hysteresis, dwell);
-                    if automaton.is_live() {
-                        automata.push((lower, automaton));
-                    }
-                }
-                automata.retain(|(_, a)| a.is_live());
-                objects[upper].on_objects = automata;
-            }
-        });
     }
 
     /// G_k as a value: every node with its class and pose, every triplet true now (class
@@ -679,11 +371,7 @@ impl SemanticNetwork {
             triplets.insert(Triplet::unary(&class_predicate("spot"), &spot.id));
         }
         let stacked = self.directly_stacked();
-        let resting_z = if self.config.filter.support_prior {
-            self.resting_heights(&stacked)
-        } else {
-            vec![None; self.objects.len()]
-        };
+        let resting_z = self.support_heights(&stacked);
         for (object, z) in self.objects.iter().zip(&resting_z) {
             let mut world_from_node = object.shape.world_from_object;
             if let Some(z) = z {
@@ -701,48 +389,9 @@ impl SemanticNetwork {
             triplets.insert(Triplet::unary(&class_predicate(&object.class), &object.id));
         }
 
-        match self.grasp.held {
-            Some(index) => {
-                triplets.insert(Triplet::binary(IS_HOLDING, g, &self.objects[index].id));
-            }
-            None => {
-                triplets.insert(Triplet::unary(IS_GRIPPER_EMPTY, g));
-            }
-        }
-
-        let mut occupied = vec![false; self.spots.len()];
-        for object in &self.objects {
-            for (spot, automaton) in &object.on_spots {
-                if automaton.value {
-                    occupied[*spot] = true;
-                    triplets.insert(Triplet::binary(
-                        IS_OCCUPYING_SPOT,
-                        &object.id,
-                        &self.spots[*spot].id,
-                    ));
-                }
-            }
-        }
-        for (spot, occupied) in self.spots.iter().zip(&occupied) {
-            if !occupied {
-                triplets.insert(Triplet::unary(IS_SPOT_EMPTY, &spot.id));
-            }
-        }
-
-        let mut covered = vec![false; self.objects.len()];
-        for &(upper, lower) in &stacked {
-            covered[lower] = true;
-            triplets.insert(Triplet::binary(
-                IS_STACKED_ON,
-                &self.objects[upper].id,
-                &self.objects[lower].id,
-            ));
-        }
-        for (object, covered) in self.objects.iter().zip(&covered) {
-            if !covered {
-                triplets.insert(Triplet::unary(IS_CLEAR_FROM_TOP, &object.id));
-            }
-        }
+        self.holding_triplets(&mut triplets);
+        self.occupying_triplets(&mut triplets);
+        self.stacked_triplets(&stacked, &mut triplets);
         let fixed = self
             .objects
             .iter()
@@ -754,86 +403,6 @@ impl SemanticNetwork {
             triplets,
             fixed,
         }
-    }
-}
-
-impl SemanticNetwork {
-    /// The true `is_stacked_on(upper, lower)` pairs, by object index, without those that pass
-    /// through a third object: a on c on b means a is not directly on b, whatever the heights
-    /// say (up to ±10 mm of static bias per marker can bring a cube two levels up into the
-    /// hysteresis band of the one below its support, and keep it there).
-    fn directly_stacked(&self) -> BTreeSet<(usize, usize)> {
-        let all: BTreeSet<(usize, usize)> = self
-            .objects
-            .iter()
-            .enumerate()
-            .flat_map(|(upper, o)| {
-                o.on_objects
-                    .iter()
-                    .filter(|(_, automaton)| automaton.value)
-                    .map(move |(lower, _)| (upper, *lower))
-            })
-            .collect();
-        all.iter()
-            .copied()
-            .filter(|&(upper, lower)| {
-                !all.range((upper, 0)..(upper + 1, 0))
-                    .any(|&(_, middle)| middle != lower && all.contains(&(middle, lower)))
-            })
-            .collect()
-    }
-
-    /// The support prior: for each free object resting on a spot or on another object (by the
-    /// predicates' current values), the height of its centre that its support implies, built
-    /// from the spot surface up. `None` for held objects, objects resting on nothing the network
-    /// knows, and cycles (which the predicates never produce, but measurements could).
-    fn resting_heights(&self, stacked: &BTreeSet<(usize, usize)>) -> Vec<Option<f64>> {
-        #[derive(Clone, Copy, PartialEq)]
-        enum Mark {
-            Unvisited,
-            Visiting,
-            Done(Option<f64>),
-        }
-        fn visit(
-            net: &SemanticNetwork,
-            stacked: &BTreeSet<(usize, usize)>,
-            i: usize,
-            marks: &mut [Mark],
-        ) -> Option<f64> {
-            match marks[i] {
-                Mark::Done(z) => return z,
-                Mark::Visiting => return None,
-                Mark::Unvisited => {}
-            }
-            marks[i] = Mark::Visiting;
-            let object = &net.objects[i];
-            let measured = object.shape.world_from_object.translation.z;
-            let half = object.shape.half_height;
-            let mut candidates: Vec<f64> = Vec::new();
-            if net.grasp.held != Some(i) {
-                for (spot, automaton) in &object.on_spots {
-                    if automaton.value {
-                        candidates.push(net.spots[*spot].world_from_spot.translation.z + half);
-                    }
-                }
-                for &(_, lower) in stacked.range((i, 0)..(i + 1, 0)) {
-                    if let Some(z) = visit(net, stacked, lower, marks) {
-                        candidates.push(z + net.objects[lower].shape.half_height + half);
-                    }
-                }
-            }
-            // Both predicates may hold for a moment (hysteresis): the support nearest to what
-            // the camera measured wins.
-            let z = candidates
-                .into_iter()
-                .min_by(|a, b| (a - measured).abs().total_cmp(&(b - measured).abs()));
-            marks[i] = Mark::Done(z);
-            z
-        }
-        let mut marks = vec![Mark::Unvisited; self.objects.len()];
-        (0..self.objects.len())
-            .map(|i| visit(self, stacked, i, &mut marks))
-            .collect()
     }
 }
 
