@@ -5,36 +5,16 @@
 //! constants. Every construct beyond it is refused with `unsupported requirement :X`, at the
 //! place where it appears.
 
+use rustc_hash::FxBuildHasher;
 use std::collections::{HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
 
 use crate::ast::*;
 use crate::error::Error;
 
-/// FNV-1a: names are short, and SipHash's flood resistance buys nothing for a parser's
-/// symbol tables.
-#[derive(Default)]
-struct Fnv(u64);
-
-impl Hasher for Fnv {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        let mut h = if self.0 == 0 {
-            0xcbf2_9ce4_8422_2325
-        } else {
-            self.0
-        };
-        for &b in bytes {
-            h = (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
-        }
-        self.0 = h;
-    }
-}
-
-type FastMap<K, V> = HashMap<K, V, BuildHasherDefault<Fnv>>;
-type FastSet<K> = HashSet<K, BuildHasherDefault<Fnv>>;
+/// FxHash: names are short, and SipHash's flood resistance buys nothing for a parser's
+/// symbol tables. They are only looked up, never iterated, so the output cannot depend on it.
+type FastMap<K, V> = HashMap<K, V, FxBuildHasher>;
+type FastSet<K> = HashSet<K, FxBuildHasher>;
 
 /// Deeper nesting than this is refused rather than risking the stack on hostile input.
 const MAX_DEPTH: usize = 256;

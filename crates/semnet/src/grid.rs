@@ -6,9 +6,9 @@
 //! their footprint may reach once, when the network is built (`SpotGrid`).
 
 use crate::config::NetworkConfig;
-use crate::network::FixedMap;
 use geom::nalgebra::Vector3;
-use std::collections::BTreeMap;
+use rustc_hash::FxBuildHasher;
+use std::collections::{BTreeMap, HashMap};
 
 /// A spot cell list longer than this goes to the list checked against every object instead:
 /// a huge footprint must not allocate millions of cells.
@@ -112,7 +112,8 @@ impl ObjectGrid {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct SpotGrid {
     /// Cells → spots whose footprint (grown by the leave margin) may reach an object there.
-    cells: FixedMap<CellKey, Vec<usize>>,
+    /// FxHash: fast on small integer keys, and fixed; the map is only looked up, never iterated.
+    cells: HashMap<CellKey, Vec<usize>, FxBuildHasher>,
     /// Spots too large for the grid, checked against every object.
     everywhere: Vec<usize>,
 }

@@ -24,59 +24,14 @@ use crate::priors;
 use crate::triplet::{NodeInfo, NodeKind, Snapshot, Triplet};
 use crate::vocab::{class_predicate, Vocabulary};
 use geom::Pose;
+use rustc_hash::FxBuildHasher;
 use sensing::{Frame, Header};
 use std::collections::{BTreeMap, BTreeSet, HashMap, HashSet};
-use std::hash::{BuildHasherDefault, Hasher};
 
-/// The multiply-rotate hash of rustc (FxHash): several times faster than SipHash on the short
-/// keys used here (grid cells, ids), and fixed, so nothing in the crate depends on per-process
-/// randomness. Not DoS-resistant, which a perception stream on a robot cell does not need.
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct FxHasher {
-    hash: u64,
-}
-
-impl FxHasher {
-    const SEED: u64 = 0x51_7c_c1_b7_27_22_0a_95;
-    fn add(&mut self, word: u64) {
-        self.hash = (self.hash.rotate_left(5) ^ word).wrapping_mul(Self::SEED);
-    }
-}
-
-impl Hasher for FxHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        let mut chunks = bytes.chunks_exact(8);
-        for chunk in &mut chunks {
-            let mut word = [0u8; 8];
-            word.copy_from_slice(chunk);
-            self.add(u64::from_le_bytes(word));
-        }
-        let rest = chunks.remainder();
-        if !rest.is_empty() {
-            let mut word = [0u8; 8];
-            word[..rest.len()].copy_from_slice(rest);
-            self.add(u64::from_le_bytes(word));
-        }
-    }
-    fn write_u8(&mut self, i: u8) {
-        self.add(u64::from(i));
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.add(i);
-    }
-    fn write_i64(&mut self, i: i64) {
-        self.add(i as u64);
-    }
-    fn write_usize(&mut self, i: usize) {
-        self.add(i as u64);
-    }
-    fn finish(&self) -> u64 {
-        self.hash
-    }
-}
-
-type FixedState = BuildHasherDefault<FxHasher>;
-pub(crate) type FixedMap<K, V> = HashMap<K, V, FixedState>;
+/// rustc's FxHash: several times faster than SipHash on the short keys used here (ids), and
+/// fixed, so nothing depends on per-process randomness. Not DoS-resistant, which a perception
+/// stream on a robot cell does not need. No map here is ever iterated: lookups only.
+type FixedMap<K, V> = HashMap<K, V, FxBuildHasher>;
 
 /// One object node.
 #[derive(Debug, Clone)]
@@ -115,7 +70,7 @@ pub struct SemanticNetwork {
     /// The spots by the grid cells their footprint, grown by the leave margin, may reach.
     pub(crate) spot_grid: SpotGrid,
     /// Ids that objects may not take (the gripper's and the spots').
-    pub(crate) reserved_ids: HashSet<String, FixedState>,
+    pub(crate) reserved_ids: HashSet<String, FxBuildHasher>,
     /// The header's fixtures: object ids declared fixed, and classes declared fixed.
     pub(crate) fixed_objects: BTreeSet<String>,
     pub(crate) fixed_classes: BTreeSet<String>,
