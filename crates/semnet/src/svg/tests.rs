@@ -1,0 +1,158 @@
+//! Unit tests of `svg.rs`.
+
+use super::*;
+use crate::triplet::NodeInfo;
+use geom::Pose;
+
+fn node(kind: NodeKind, class: &str) -> NodeInfo {
+    NodeInfo {
+        kind,
+        class: class.to_string(),
+        world_from_node: Pose::identity(),
+    }
+}
+
+/// spot_a ← yellow ← red (a tower of two), spot_b empty, green held.
+fn cell() -> Snapshot {
+    let mut s = Snapshot::default();
+    s.nodes
+        .insert("gripper".into(), node(NodeKind::Gripper, "gripper"));
+    for spot in ["spot_a", "spot_b"] {
+        s.nodes.insert(spot.into(), node(NodeKind::Spot, "spot"));
+    }
+    for cube in ["cube_yellow", "cube_red", "cube_green"] {
+        s.nodes.insert(cube.into(), node(NodeKind::Object, "cube"));
+    }
+    for t in [
+        Triplet::unary("is_a_gripper", "gripper"),
+        Triplet::unary("is_a_spot", "spot_a"),
+        Triplet::unary("is_a_spot", "spot_b"),
+        Triplet::unary("is_spot_empty", "spot_b"),
+        Triplet::unary("is_a_cube", "cube_red"),
+        Triplet::unary("is_clear_from_top", "cube_red"),
+        Triplet::binary("is_occupying_spot", "cube_yellow", "spot_a"),
+        Triplet::binary("is_stacked_on", "cube_red", "cube_yellow"),
+        Triplet::binary("is_holding", "gripper", "cube_green"),
+    ] {
+        s.triplets.insert(t);
+    }
+    s
+}
+
+#[test]
+fn towers_stand_on_their_spots_and_the_gripper_holds_from_above() {
+    let snapshot = cell();
+    let (cells, top, columns) = layout(&snapshot);
+    assert_eq!(cells["spot_a"], (0.0, 0));
+    assert_eq!(cells["cube_yellow"], (0.0, 1));
+    assert_eq!(cells["cube_red"], (0.0, 2));
+    assert_eq!(cells["spot_b"], (1.0, 0));
+    // Above the highest tower (level 2): the held cube, then the gripper over it.
+    assert_eq!(cells["cube_green"], (2.0, 3));
+    assert_eq!(cells["gripper"], (2.0, 4));
+    assert_eq!((top, columns), (4, 3));
+}
+
+#[test]
+fn two_cubes_on_one_spot_share_it_and_a_free_gripper_is_on_top() {
+    let mut s = Snapshot::default();
+    s.nodes
+        .insert("g".into(), node(NodeKind::Gripper, "gripper"));
+    s.nodes.insert("spot".into(), node(NodeKind::Spot, "spot"));
+    for cube in ["a", "b", "loose"] {
+        s.nodes.insert(cube.into(), node(NodeKind::Object, "cube"));
+    }
+    s.triplets
+        .insert(Triplet::binary("is_occupying_spot", "a", "spot"));
+    s.triplets
+        .insert(Triplet::binary("is_occupying_spot", "b", "spot"));
+    let (cells, top, columns) = layout(&s);
+    assert_eq!(cells["spot"], (0.5, 0));
+    assert_eq!(cells["a"], (0.0, 1));
+    assert_eq!(cells["b"], (1.0, 1));
+    assert_eq!(cells["loose"], (2.0, 1));
+    assert_eq!(cells["g"], (3.0, 2));
+    assert_eq!((top, columns), (2, 4));
+}
+
+#[test]
+fn a_support_cycle_is_still_drawn_once_per_node() {
+    let mut s = Snapshot::default();
+    for cube in ["a", "b"] {
+        s.nodes.insert(cube.into(), node(NodeKind::Object, "cube"));
+    }
+    s.triplets
+        .insert(Triplet::binary("is_stacked_on", "a", "b"));
+    s.triplets
+        .insert(Triplet::binary("is_stacked_on", "b", "a"));
+    let (cells, _, _) = layout(&s);
+    // No spots: the first of the cycle stands on the bottom row, the other on it.
+    assert_eq!(cells["a"], (0.0, 0));
+    assert_eq!(cells["b"], (0.0, 1));
+    let svg = to_svg(&s);
+    assert_eq!(svg.matches("class=\"edge\"").count(), 2, "{svg}");
+}
+
+#[test]
+fn every_node_and_arc_is_drawn_with_its_label() {
+    let svg = to_svg(&cell());
+    assert!(svg.starts_with("<svg xmlns=\"http://www.w3.org/2000/svg\""));
+    assert!(svg.ends_with("</svg>\n"));
+    for id in [
+        "gripper",
+        "spot_a",
+        "spot_b",
+        "cube_yellow",
+        "cube_red",
+        "cube_green",
+    ] {
+        assert!(svg.contains(&format!("data-id=\"{id}\"")), "{id}");
+    }
+    assert!(svg.contains(
+        "data-from=\"cube_red\" data-to=\"cube_yellow\" data-predicate=\"is_stacked_on\""
+    ));
+    assert_eq!(svg.matches("class=\"edge\"").count(), 3);
+    // Unary predicates label their node; class predicates do not.
+    assert!(svg.contains(">is_clear_from_top</tspan>"));
+    assert!(!svg.contains(">is_a_cube<"));
+    assert_eq!(svg, to_svg(&cell()), "deterministic");
+}
+
+#[test]
+fn hostile_ids_are_escaped() {
+    let mut s = Snapshot::default();
+    let id = "<a href=\"x\">&'\u{1}";
+    s.nodes.insert(id.into(), node(NodeKind::Object, "cu<be"));
+    let svg = to_svg(&s);
+    assert!(
+        svg.contains("data-id=\"&lt;a href=&quot;x&quot;&gt;&amp;&apos;\u{FFFD}\""),
+        "{svg}"
+    );
+    assert!(svg.contains("(cu&lt;be)"), "{svg}");
+    assert!(!svg.contains("<a "), "{svg}");
+}
+
+proptest::proptest! {
+    /// Any ids and classes give well-formed XML that names every node and arc.
+    #[test]
+    fn any_ids_give_valid_svg(a in proptest::prelude::any::<String>(), b in proptest::prelude::any::<String>(), class in proptest::prelude::any::<String>()) {
+        proptest::prop_assume!(a != b);
+        let mut s = Snapshot::default();
+        s.nodes.insert(a.clone(), node(NodeKind::Object, &class));
+        s.nodes.insert(b.clone(), node(NodeKind::Spot, "spot"));
+        s.triplets.insert(Triplet::binary("is_occupying_spot", &a, &b));
+        let svg = to_svg(&s);
+        let doc = roxmltree::Document::parse(&svg).map_err(|e| proptest::test_runner::TestCaseError::fail(format!("{e}: {svg}")))?;
+        let nodes = doc.descendants().filter(|n| n.attribute("data-id").is_some()).count();
+        let edges = doc.descendants().filter(|n| n.attribute("data-predicate").is_some()).count();
+        proptest::prop_assert_eq!((nodes, edges), (2, 1));
+    }
+}
+
+#[test]
+fn numbers_are_stable() {
+    assert_eq!(num(12.0), "12");
+    assert_eq!(num(12.25), "12.3");
+    assert_eq!(num(-0.01), "0");
+    assert_eq!(num(3.04), "3");
+}
