@@ -143,3 +143,65 @@ impl SpotGrid {
         in_cell.iter().chain(self.everywhere.iter()).copied()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The objects whose cells are within one cell of `key` (x and y), by brute force.
+    fn neighbours(keys: &[CellKey], key: CellKey) -> Vec<usize> {
+        (0..keys.len())
+            .filter(|&j| (keys[j].0 - key.0).abs() <= 1 && (keys[j].1 - key.1).abs() <= 1)
+            .collect()
+    }
+
+    proptest! {
+        #[test]
+        fn the_object_grid_finds_exactly_the_objects_of_the_3_by_3_cells(
+            points in prop::collection::vec((-0.5f64..0.5, -0.5f64..0.5), 0..40),
+            cell_m in 0.02f64..0.3,
+        ) {
+            let centres: Vec<Vector3<f64>> =
+                points.iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect();
+            let keys: Vec<CellKey> = centres.iter().map(|c| cell_key(cell_m, c.x, c.y)).collect();
+            let mut grid = ObjectGrid::default();
+            grid.rebuild(cell_m, centres.iter().copied());
+            for (i, key) in keys.iter().enumerate() {
+                let mut near: Vec<usize> = grid.near(*key).collect();
+                near.sort_unstable();
+                prop_assert_eq!(&near, &neighbours(&keys, *key), "object {}", i);
+            }
+            let mut visited = Vec::new();
+            grid.for_each_cell(|members, rows| {
+                let mut near: Vec<usize> = rows.iter().flat_map(|r| r.iter().map(|e| e.1)).collect();
+                near.sort_unstable();
+                for &(key, index) in members {
+                    assert_eq!(key, keys[index]);
+                    assert_eq!(near, neighbours(&keys, key), "object {index}");
+                    visited.push(index);
+                }
+            });
+            visited.sort_unstable();
+            prop_assert_eq!(visited, (0..keys.len()).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn a_spot_is_listed_in_every_cell_its_disc_reaches_and_a_huge_one_everywhere() {
+        let cell_m = 0.1;
+        let mut grid = SpotGrid::default();
+        grid.insert(cell_m, 0, &Vector3::new(0.45, -0.15, 0.0), 0.06);
+        grid.insert(cell_m, 1, &Vector3::new(0.0, 0.0, 0.0), 100.0);
+        grid.insert(cell_m, 2, &Vector3::new(0.45, -0.12, 0.0), 0.01);
+        let at = |x: f64, y: f64| grid.near(cell_key(cell_m, x, y)).collect::<Vec<_>>();
+        // The disc's bounding square reaches from (0.39, -0.21) to (0.51, -0.09).
+        assert_eq!(at(0.45, -0.15), vec![0, 2, 1]);
+        assert_eq!(at(0.391, -0.209), vec![0, 1]);
+        assert_eq!(at(0.509, -0.091), vec![0, 1]);
+        // Cells beyond it list only the spot too large for the grid.
+        assert_eq!(at(0.25, -0.15), vec![1]);
+        assert_eq!(at(0.45, 0.05), vec![1]);
+        assert_eq!(at(-1e300, f64::INFINITY), vec![1]);
+    }
+}
