@@ -2,7 +2,9 @@
 //! failing precondition of the actions that would add it, to a predicate no action adds, a
 //! static fact that is false, or a cycle of atoms none of which holds initially.
 
-use super::{bind_atom, Explorer, Normalised, SAtom, STerm, Schema, UNBOUND};
+use super::explore::{bind_atom, Explorer};
+use super::normalise::{Normalised, SAtom, STerm, Schema};
+use super::UNBOUND;
 use crate::explain::{Arg, AtomRef, Blocked, Misfit, MisfitReason, Reason, Why};
 
 /// Links followed below the goal before the chain stops (a teacher reads one short chain).
