@@ -39,4 +39,7 @@ pub enum Error {
     /// A grounded task too big for dense 32-bit ids.
     #[error("grounded task too large: {0}")]
     TooLarge(String),
+    /// An unknown heuristic name.
+    #[error("unknown heuristic `{0}` (known: {1})")]
+    UnknownHeuristic(String, String),
 }

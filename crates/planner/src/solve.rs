@@ -14,7 +14,7 @@ use pddl::{Domain, Problem};
 use crate::error::Error;
 use crate::explain::{self, Cause, Explanation};
 use crate::ground::{ground_by, Grounded};
-use crate::heuristic::{self, RelaxedHeuristic, RelaxedKind};
+use crate::heuristic::{HeuristicKind, RelaxedHeuristic, RelaxedKind};
 use crate::plan::{Plan, PlanStep};
 use crate::postprocess;
 use crate::search::{
@@ -146,7 +146,7 @@ enum SearchKind {
 pub struct Planner {
     name: String,
     search: SearchKind,
-    heuristic: &'static str,
+    heuristic: HeuristicKind,
     postprocess: bool,
 }
 
@@ -184,32 +184,33 @@ impl Planner {
             type_based: true,
             ..GreedyConfig::default()
         });
+        use HeuristicKind::{Blind, Ff, LmCut, Max};
         let (search, heuristic, postprocess) = match name {
-            "lama-first" | "default" => (SearchKind::Lama(LamaConfig::default()), "ff", true),
-            "lazy-greedy-ff-post" => (greedy(true, true), "ff", true),
+            "lama-first" | "default" => (SearchKind::Lama(LamaConfig::default()), Ff, true),
+            "lazy-greedy-ff-post" => (greedy(true, true), Ff, true),
             "lama-first-lmpref" => (
                 SearchKind::Lama(LamaConfig {
                     landmark_preferred: true,
                     ..LamaConfig::default()
                 }),
-                "ff",
+                Ff,
                 true,
             ),
-            "lazy-greedy-ff" => (greedy(true, true), "ff", false),
-            "lazy-greedy-ff-typed" => (typed, "ff", true),
+            "lazy-greedy-ff" => (greedy(true, true), Ff, false),
+            "lazy-greedy-ff-typed" => (typed, Ff, true),
             "ff-ehc" => (
                 match greedy(true, true) {
                     SearchKind::Greedy(c) => SearchKind::EhcThenGreedy(c),
                     other => other,
                 },
-                "ff",
+                Ff,
                 true,
             ),
-            "eager-greedy-ff" => (greedy(false, true), "ff", true),
-            "gbfs-ff-nopref" => (greedy(false, false), "ff", true),
-            "astar-lmcut" | "optimal" => (SearchKind::Astar, "lmcut", false),
-            "astar-hmax" => (SearchKind::Astar, "hmax", false),
-            "astar-blind" => (SearchKind::Astar, "blind", false),
+            "eager-greedy-ff" => (greedy(false, true), Ff, true),
+            "gbfs-ff-nopref" => (greedy(false, false), Ff, true),
+            "astar-lmcut" | "optimal" => (SearchKind::Astar, LmCut, false),
+            "astar-hmax" => (SearchKind::Astar, Max, false),
+            "astar-blind" => (SearchKind::Astar, Blind, false),
             _ => return Err(Error::UnknownConfig(name.to_string(), CONFIGS.join(", "))),
         };
         Ok(Planner {
@@ -275,9 +276,7 @@ impl Planner {
         if plan.len() < 2 || task.num_operators() > IMPROVE_MAX_OPERATORS {
             return done(plan);
         }
-        let Some(mut h) = heuristic::by_name("lmcut", task) else {
-            return done(plan);
-        };
+        let mut h = HeuristicKind::LmCut.build(task);
         let bound = u32::try_from(plan.len()).unwrap_or(u32::MAX);
         match search::astar_cheaper_than(task, h.as_mut(), budget, bound, IMPROVE_EVALUATIONS) {
             Cheaper::Found(shorter) => done(shorter),
@@ -296,9 +295,7 @@ impl Planner {
 
     /// Searches a grounded task within `budget`, without post-processing.
     fn search_by(&self, task: &Task, budget: Budget) -> Outcome {
-        let Some(mut h) = heuristic::by_name(self.heuristic, task) else {
-            unreachable!("configurations name built-in heuristics")
-        };
+        let mut h = self.heuristic.build(task);
         match self.search {
             SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, budget),
             SearchKind::Lama(config) => search::lama(task, config, budget),
@@ -513,7 +510,7 @@ mod tests {
             }
         );
         // The A* pass alone stops at the deadline too.
-        let mut h = heuristic::by_name("lmcut", &task).expect("built in");
+        let mut h = HeuristicKind::LmCut.build(&task);
         assert_eq!(
             search::astar_cheaper_than(&task, h.as_mut(), cut, 14, IMPROVE_EVALUATIONS),
             Cheaper::Stopped(Limit::Time)

@@ -5,7 +5,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::Heuristic;
+use super::{Heuristic, HeuristicKind};
 use crate::task::{OpId, Task};
 
 const INF: u32 = u32::MAX;
@@ -196,7 +196,7 @@ impl LmCut {
 
 impl Heuristic for LmCut {
     fn name(&self) -> &'static str {
-        "lmcut"
+        HeuristicKind::LmCut.name()
     }
 
     fn admissible(&self) -> bool {

@@ -1,7 +1,7 @@
 //! Delete-relaxation heuristics h_add, h_max and h_FF (relaxed plan from h_add best
 //! supporters, as in Fast Downward's `ff`), plus blind search's heuristic.
 
-use super::Heuristic;
+use super::{Heuristic, HeuristicKind};
 use crate::state::{is_goal, test};
 use crate::task::{FactId, OpId, Task};
 
@@ -248,9 +248,9 @@ impl RelaxedHeuristic<'_> {
 impl Heuristic for RelaxedHeuristic<'_> {
     fn name(&self) -> &'static str {
         match self.kind {
-            RelaxedKind::Add => "add",
-            RelaxedKind::Max => "hmax",
-            RelaxedKind::Ff => "ff",
+            RelaxedKind::Add => HeuristicKind::Add.name(),
+            RelaxedKind::Max => HeuristicKind::Max.name(),
+            RelaxedKind::Ff => HeuristicKind::Ff.name(),
         }
     }
 
@@ -305,7 +305,7 @@ impl<'t> Blind<'t> {
 
 impl Heuristic for Blind<'_> {
     fn name(&self) -> &'static str {
-        "blind"
+        HeuristicKind::Blind.name()
     }
     fn admissible(&self) -> bool {
         true
