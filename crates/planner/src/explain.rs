@@ -457,7 +457,7 @@ impl fmt::Display for Explanation {
 
 /// A grounded fact as an atom of names.
 pub(crate) fn fact_ref(task: &Task, fact: FactId) -> AtomRef {
-    let f = &task.facts[fact as usize];
+    let f = &task.facts[fact.index()];
     AtomRef {
         predicate: task.predicate_names[f.predicate as usize].clone(),
         args: f
@@ -481,16 +481,16 @@ pub(crate) fn consumed(task: &Task, budget: Budget) -> Vec<Consumed> {
     let mut deleted = vec![false; nf];
     for o in &task.operators {
         for &f in &o.add {
-            added[f as usize] = true;
+            added[f.index()] = true;
         }
         for &f in &o.del {
-            deleted[f as usize] = true;
+            deleted[f.index()] = true;
         }
     }
     let mut groups: BTreeMap<(u32, bool), Vec<FactId>> = BTreeMap::new();
     for &f in &task.init {
-        if deleted[f as usize] && !added[f as usize] {
-            let fact = &task.facts[f as usize];
+        if deleted[f.index()] && !added[f.index()] {
+            let fact = &task.facts[f.index()];
             groups
                 .entry((fact.predicate, fact.negated))
                 .or_default()

@@ -29,7 +29,7 @@ fn states_along(task: &Task, plan: &[OpId]) -> Vec<Vec<u64>> {
     let mut next = Vec::with_capacity(words);
     for &op in plan {
         let last = states.last().map_or(&[][..], |s| &s[..]);
-        apply_into(last, &task.operators[op as usize], &mut next);
+        apply_into(last, &task.operators[op.index()], &mut next);
         states.push(next.clone());
     }
     states
@@ -73,12 +73,12 @@ fn eliminate_actions_by(task: &Task, mut plan: Vec<OpId>, deadline: Deadline) ->
         // State before step i.
         let mut state = pack(&task.init, words);
         for &op in &plan[..i] {
-            apply_into(&state, &task.operators[op as usize], &mut next);
+            apply_into(&state, &task.operators[op.index()], &mut next);
             std::mem::swap(&mut state, &mut next);
         }
         let mut kept: Vec<OpId> = plan[..i].to_vec();
         for &op in &plan[i + 1..] {
-            let o = &task.operators[op as usize];
+            let o = &task.operators[op.index()];
             if o.pre.iter().all(|&p| test(&state, p)) {
                 apply_into(&state, o, &mut next);
                 std::mem::swap(&mut state, &mut next);

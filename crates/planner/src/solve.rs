@@ -442,7 +442,7 @@ pub fn to_plan(task: &Task, ops: &[OpId]) -> Plan {
     let steps = ops
         .iter()
         .map(|&op| {
-            let o = &task.operators[op as usize];
+            let o = &task.operators[op.index()];
             PlanStep {
                 action: task.action_names[o.action as usize].clone(),
                 args: o

@@ -17,17 +17,17 @@ pub fn words_for(num_facts: usize) -> usize {
 
 #[inline]
 pub fn test(state: &[u64], fact: FactId) -> bool {
-    (state[(fact >> 6) as usize] >> (fact & 63)) & 1 == 1
+    (state[fact.index() >> 6] >> (fact.get() & 63)) & 1 == 1
 }
 
 #[inline]
 pub fn set(state: &mut [u64], fact: FactId) {
-    state[(fact >> 6) as usize] |= 1 << (fact & 63);
+    state[fact.index() >> 6] |= 1 << (fact.get() & 63);
 }
 
 #[inline]
 pub fn clear(state: &mut [u64], fact: FactId) {
-    state[(fact >> 6) as usize] &= !(1 << (fact & 63));
+    state[fact.index() >> 6] &= !(1 << (fact.get() & 63));
 }
 
 /// Packs a list of true facts.
@@ -64,7 +64,7 @@ pub fn unpack(state: &[u64]) -> Vec<FactId> {
         let mut bits = word;
         while bits != 0 {
             let b = bits.trailing_zeros();
-            out.push((w as u32) * 64 + b);
+            out.push(FactId::new((w as u32) * 64 + b));
             bits &= bits - 1;
         }
     }
@@ -176,13 +176,13 @@ mod tests {
         let mut reg = StateRegistry::new(130);
         let mut ids = Vec::new();
         for i in 0..5000u32 {
-            let s = pack(&[i % 130, (i * 7) % 130, 129], reg.words());
+            let s = pack(&[i % 130, (i * 7) % 130, 129].map(FactId::new), reg.words());
             ids.push(reg.insert(&s));
         }
         let distinct = reg.len();
         assert!(distinct < 5000);
         for i in 0..5000u32 {
-            let s = pack(&[i % 130, (i * 7) % 130, 129], reg.words());
+            let s = pack(&[i % 130, (i * 7) % 130, 129].map(FactId::new), reg.words());
             let (id, new) = reg.insert(&s);
             assert!(!new);
             assert_eq!(id, ids[i as usize].0);
@@ -194,7 +194,7 @@ mod tests {
 
     #[test]
     fn unpack_inverts_pack() {
-        let facts = vec![0, 5, 63, 64, 100, 191];
+        let facts = [0, 5, 63, 64, 100, 191].map(FactId::new).to_vec();
         assert_eq!(unpack(&pack(&facts, 3)), facts);
     }
 }

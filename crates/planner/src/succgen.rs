@@ -2,7 +2,7 @@
 //! fewest operators need), so a state only visits operators whose index fact it contains.
 
 use crate::state::test;
-use crate::task::{OpId, Task};
+use crate::task::{FactId, OpId, Task};
 
 pub struct SuccessorGenerator {
     /// CSR: operators indexed under fact f are `ops[start[f]..start[f + 1]]`.
@@ -18,16 +18,16 @@ impl SuccessorGenerator {
         let mut uses = vec![0u32; nf];
         for o in &task.operators {
             for &p in &o.pre {
-                uses[p as usize] += 1;
+                uses[p.index()] += 1;
             }
         }
-        let mut key: Vec<Option<u32>> = Vec::with_capacity(task.operators.len());
+        let mut key: Vec<Option<FactId>> = Vec::with_capacity(task.operators.len());
         let mut count = vec![0u32; nf + 1];
         for o in &task.operators {
             // Ties go to the lowest fact id: deterministic.
-            let k = o.pre.iter().copied().min_by_key(|&p| (uses[p as usize], p));
+            let k = o.pre.iter().copied().min_by_key(|&p| (uses[p.index()], p));
             if let Some(k) = k {
-                count[k as usize + 1] += 1;
+                count[k.index() + 1] += 1;
             }
             key.push(k);
         }
@@ -36,15 +36,15 @@ impl SuccessorGenerator {
         }
         let start = count.clone();
         let mut fill = count;
-        let mut ops = vec![0; task.operators.len()];
+        let mut ops = vec![OpId::new(0); task.operators.len()];
         let mut always = Vec::new();
         for (i, k) in key.iter().enumerate() {
             match k {
                 Some(k) => {
-                    ops[fill[*k as usize] as usize] = i as OpId;
-                    fill[*k as usize] += 1;
+                    ops[fill[k.index()] as usize] = OpId::from_index(i);
+                    fill[k.index()] += 1;
                 }
-                None => always.push(i as OpId),
+                None => always.push(OpId::from_index(i)),
             }
         }
         SuccessorGenerator { start, ops, always }
@@ -61,7 +61,7 @@ impl SuccessorGenerator {
                 bits &= bits - 1;
                 let (a, b) = (self.start[f as usize], self.start[f as usize + 1]);
                 for &op in &self.ops[a as usize..b as usize] {
-                    if task.operators[op as usize]
+                    if task.operators[op.index()]
                         .pre
                         .iter()
                         .all(|&p| test(state, p))

@@ -5,10 +5,53 @@
 
 use std::fmt::Write as _;
 
-/// Dense id of a grounded fact (an atom, or the complement of one).
-pub type FactId = u32;
-/// Dense id of a grounded operator.
-pub type OpId = u32;
+macro_rules! dense_id {
+    ($(#[$doc:meta])* $name:ident) => {
+        $(#[$doc])*
+        #[repr(transparent)]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub struct $name(u32);
+
+        impl $name {
+            #[inline]
+            pub const fn new(id: u32) -> $name {
+                $name(id)
+            }
+
+            /// The id of the `index`-th item; grounding keeps counts below `u32::MAX`.
+            #[inline]
+            pub const fn from_index(index: usize) -> $name {
+                $name(index as u32)
+            }
+
+            /// The position in per-item slices.
+            #[inline]
+            pub const fn index(self) -> usize {
+                self.0 as usize
+            }
+
+            #[inline]
+            pub const fn get(self) -> u32 {
+                self.0
+            }
+        }
+
+        impl std::fmt::Display for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                self.0.fmt(f)
+            }
+        }
+    };
+}
+
+dense_id!(
+    /// Dense id of a grounded fact (an atom, or the complement of one).
+    FactId
+);
+dense_id!(
+    /// Dense id of a grounded operator.
+    OpId
+);
 
 /// A grounded atom: predicate and object ids into the task's name tables.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -54,9 +97,19 @@ impl Task {
         self.operators.len()
     }
 
+    /// Every fact id, ascending.
+    pub fn fact_ids(&self) -> impl Iterator<Item = FactId> + Clone {
+        (0..self.facts.len()).map(FactId::from_index)
+    }
+
+    /// Every operator id, ascending.
+    pub fn op_ids(&self) -> impl Iterator<Item = OpId> + Clone {
+        (0..self.operators.len()).map(OpId::from_index)
+    }
+
     /// `(pred a b)`, or `(not (pred a b))` for a complement fact.
     pub fn fact_name(&self, fact: FactId) -> String {
-        let f = &self.facts[fact as usize];
+        let f = &self.facts[fact.index()];
         let mut s = String::new();
         if f.negated {
             s.push_str("(not ");
@@ -76,7 +129,7 @@ impl Task {
 
     /// `(action a b)` as in IPC plan files.
     pub fn operator_name(&self, op: OpId) -> String {
-        let o = &self.operators[op as usize];
+        let o = &self.operators[op.index()];
         let mut s = String::new();
         let _ = write!(s, "({}", self.action_names[o.action as usize]);
         for &a in &o.args {
@@ -89,7 +142,7 @@ impl Task {
 
     /// Whether `op` is applicable in the state given as a fact membership test.
     pub fn applicable(&self, op: OpId, holds: impl Fn(FactId) -> bool) -> bool {
-        self.operators[op as usize].pre.iter().all(|&f| holds(f))
+        self.operators[op.index()].pre.iter().all(|&f| holds(f))
     }
 
     /// Replays `plan` from the initial state on sets of facts; returns whether every step
@@ -97,20 +150,20 @@ impl Task {
     pub fn plan_reaches_goal(&self, plan: &[OpId]) -> bool {
         let mut state = vec![false; self.facts.len()];
         for &f in &self.init {
-            state[f as usize] = true;
+            state[f.index()] = true;
         }
         for &op in plan {
-            let o = &self.operators[op as usize];
-            if !o.pre.iter().all(|&f| state[f as usize]) {
+            let o = &self.operators[op.index()];
+            if !o.pre.iter().all(|&f| state[f.index()]) {
                 return false;
             }
             for &f in &o.del {
-                state[f as usize] = false;
+                state[f.index()] = false;
             }
             for &f in &o.add {
-                state[f as usize] = true;
+                state[f.index()] = true;
             }
         }
-        self.goal.iter().all(|&f| state[f as usize])
+        self.goal.iter().all(|&f| state[f.index()])
     }
 }

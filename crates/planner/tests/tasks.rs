@@ -69,9 +69,7 @@ fn static_type_predicates_are_folded_away() {
     let Grounded::Task(task) = ground(&domain, &problem).expect("grounds") else {
         panic!("solvable")
     };
-    let names: Vec<String> = (0..task.num_facts() as u32)
-        .map(|f| task.fact_name(f))
-        .collect();
+    let names: Vec<String> = task.fact_ids().map(|f| task.fact_name(f)).collect();
     assert!(names
         .iter()
         .all(|n| !n.starts_with("(room") && !n.starts_with("(ball")));

@@ -327,6 +327,7 @@ pub(super) fn build_task(
             .iter()
             .map(|&f| remap[f as usize])
             .filter(|&f| f != UNBOUND)
+            .map(FactId::new)
             .collect();
         out.sort_unstable();
         out

@@ -80,12 +80,12 @@ impl Landmarks {
         let mut consumers: Vec<Vec<OpId>> = vec![Vec::new(); nf];
         for (i, o) in task.operators.iter().enumerate() {
             for &p in &o.pre {
-                consumers[p as usize].push(i as OpId);
+                consumers[p.index()].push(OpId::from_index(i));
             }
         }
         let mut is_init = vec![false; nf];
         for &f in &task.init {
-            is_init[f as usize] = true;
+            is_init[f.index()] = true;
         }
         // `None` = not (yet) relaxed-reachable, the top of the lattice.
         let mut lm: Vec<Option<Vec<FactId>>> = vec![None; nf];
@@ -93,16 +93,16 @@ impl Landmarks {
         let mut op_queue = std::collections::VecDeque::new();
         let mut op_queued = vec![false; no];
         for &f in &task.init {
-            lm[f as usize] = Some(vec![f]);
+            lm[f.index()] = Some(vec![f]);
         }
         for (i, o) in task.operators.iter().enumerate() {
             for &p in &o.pre {
-                if is_init[p as usize] {
+                if is_init[p.index()] {
                     unsat[i] -= 1;
                 }
             }
             if unsat[i] == 0 {
-                op_queue.push_back(i as OpId);
+                op_queue.push_back(OpId::from_index(i));
                 op_queued[i] = true;
             }
         }
@@ -111,24 +111,24 @@ impl Landmarks {
         // FIFO worklist of operators whose precondition landmarks changed; sets only shrink
         // once defined, so this terminates.
         while let Some(op) = op_queue.pop_front() {
-            op_queued[op as usize] = false;
-            let o = &task.operators[op as usize];
+            op_queued[op.index()] = false;
+            let o = &task.operators[op.index()];
             acc.clear();
             for &p in &o.pre {
-                let Some(set) = lm[p as usize].as_ref() else {
+                let Some(set) = lm[p.index()].as_ref() else {
                     unreachable!("operators are queued only once all preconditions are reached")
                 };
                 union(&acc, set, &mut tmp);
                 std::mem::swap(&mut acc, &mut tmp);
             }
             for &f in &o.add {
-                if is_init[f as usize] {
+                if is_init[f.index()] {
                     continue;
                 }
                 union(&acc, &[f], &mut tmp);
-                let (changed, newly) = match lm[f as usize].as_mut() {
+                let (changed, newly) = match lm[f.index()].as_mut() {
                     None => {
-                        lm[f as usize] = Some(tmp.clone());
+                        lm[f.index()] = Some(tmp.clone());
                         (true, true)
                     }
                     Some(old) => {
@@ -141,12 +141,12 @@ impl Landmarks {
                 if !changed {
                     continue;
                 }
-                for &c in &consumers[f as usize] {
+                for &c in &consumers[f.index()] {
                     if newly {
-                        unsat[c as usize] -= 1;
+                        unsat[c.index()] -= 1;
                     }
-                    if unsat[c as usize] == 0 && !op_queued[c as usize] {
-                        op_queued[c as usize] = true;
+                    if unsat[c.index()] == 0 && !op_queued[c.index()] {
+                        op_queued[c.index()] = true;
                         op_queue.push_back(c);
                     }
                 }
@@ -155,18 +155,18 @@ impl Landmarks {
         let mut goal_landmarks = Vec::new();
         let mut facts: Vec<FactId> = Vec::new();
         for &g in &task.goal {
-            let set = lm[g as usize].clone().unwrap_or_else(|| vec![g]);
+            let set = lm[g.index()].clone().unwrap_or_else(|| vec![g]);
             union(&facts, &set, &mut tmp);
             std::mem::swap(&mut facts, &mut tmp);
             goal_landmarks.push(set);
         }
         let mut index = vec![usize::MAX; nf];
         for (i, &f) in facts.iter().enumerate() {
-            index[f as usize] = i;
+            index[f.index()] = i;
         }
         let mut is_goal = vec![false; facts.len()];
         for &g in &task.goal {
-            is_goal[index[g as usize]] = true;
+            is_goal[index[g.index()]] = true;
         }
         // Shared preconditions of all reachable achievers, restricted to landmarks.
         let mut shared: Vec<Option<Vec<FactId>>> = vec![None; facts.len()];
@@ -175,15 +175,15 @@ impl Landmarks {
                 continue;
             }
             for &f in &o.add {
-                let li = index[f as usize];
-                if li == usize::MAX || is_init[f as usize] {
+                let li = index[f.index()];
+                if li == usize::MAX || is_init[f.index()] {
                     continue;
                 }
                 let pre: Vec<FactId> = o
                     .pre
                     .iter()
                     .copied()
-                    .filter(|&p| index[p as usize] != usize::MAX && p != f)
+                    .filter(|&p| index[p.index()] != usize::MAX && p != f)
                     .collect();
                 shared[li] = Some(match shared[li].take() {
                     None => pre,
@@ -196,7 +196,7 @@ impl Landmarks {
             .map(|s| {
                 s.unwrap_or_default()
                     .into_iter()
-                    .map(|p| index[p as usize])
+                    .map(|p| index[p.index()])
                     .collect()
             })
             .collect();
@@ -237,7 +237,7 @@ impl<'t> LandmarkCount<'t> {
         let landmarks = Landmarks::compute(task);
         let mut index = vec![usize::MAX; task.num_facts()];
         for (i, &f) in landmarks.facts.iter().enumerate() {
-            index[f as usize] = i;
+            index[f.index()] = i;
         }
         let op_adds = task
             .operators
@@ -245,7 +245,7 @@ impl<'t> LandmarkCount<'t> {
             .map(|o| {
                 o.add
                     .iter()
-                    .map(|&f| index[f as usize])
+                    .map(|&f| index[f.index()])
                     .filter(|&i| i != usize::MAX)
                     .collect()
             })
@@ -360,7 +360,7 @@ impl<'t> LandmarkCount<'t> {
         }
         if let Some(p) = pref {
             for &op in applicable {
-                if self.op_adds[op as usize].iter().any(|&i| self.needed[i]) {
+                if self.op_adds[op.index()].iter().any(|&i| self.needed[i]) {
                     p.push(op);
                 }
             }
@@ -449,12 +449,12 @@ mod tests {
         for _ in 0..8 {
             let mut next = Vec::new();
             for (s, seen) in &frontier {
-                for op in 0..t.num_operators() as OpId {
+                for op in t.op_ids() {
                     if !t.applicable(op, |f| test(s, f)) {
                         continue;
                     }
                     let mut succ = Vec::new();
-                    crate::state::apply_into(s, &t.operators[op as usize], &mut succ);
+                    crate::state::apply_into(s, &t.operators[op.index()], &mut succ);
                     let seen = lm_seen(&lms, &succ, seen.clone());
                     if is_goal(&t, &succ) {
                         plans += 1;
@@ -505,11 +505,12 @@ mod tests {
         let mut s = init.clone();
         let mut prev_h = h.evaluate(0, &init, &[], None);
         for (k, name) in plan.iter().enumerate() {
-            let op = (0..t.num_operators() as OpId)
+            let op = t
+                .op_ids()
                 .find(|&o| t.operator_name(o) == *name)
                 .expect("operator exists");
             let mut succ = Vec::new();
-            crate::state::apply_into(&s, &t.operators[op as usize], &mut succ);
+            crate::state::apply_into(&s, &t.operators[op.index()], &mut succ);
             let sid = k as u32 + 1;
             h.record_new(sid, Some(sid - 1), &succ);
             let hv = h.evaluate(sid, &succ, &[], None);
@@ -521,20 +522,18 @@ mod tests {
         assert_eq!(prev_h, 0);
         // Path dependence: the state after (unstack c a) (put-down c) recorded without history
         // counts (on c a), true initially and false now, as not reached.
-        let op = (0..t.num_operators() as OpId)
+        let op = t
+            .op_ids()
             .find(|&o| t.operator_name(o) == "(unstack c a)")
             .expect("operator");
         let mut after_unstack = Vec::new();
-        crate::state::apply_into(&init, &t.operators[op as usize], &mut after_unstack);
-        let op = (0..t.num_operators() as OpId)
+        crate::state::apply_into(&init, &t.operators[op.index()], &mut after_unstack);
+        let op = t
+            .op_ids()
             .find(|&o| t.operator_name(o) == "(put-down c)")
             .expect("operator");
         let mut after_putdown = Vec::new();
-        crate::state::apply_into(
-            &after_unstack,
-            &t.operators[op as usize],
-            &mut after_putdown,
-        );
+        crate::state::apply_into(&after_unstack, &t.operators[op.index()], &mut after_putdown);
         // State 2 above is after_putdown reached from init; a record without a parent status
         // has one more landmark to reach.
         h.record_new(7, None, &after_putdown);
@@ -553,7 +552,8 @@ mod tests {
         let words = crate::state::words_for(t.num_facts());
         let init = crate::state::pack(&t.init, words);
         h.record_new(0, None, &init);
-        let applicable: Vec<OpId> = (0..t.num_operators() as OpId)
+        let applicable: Vec<OpId> = t
+            .op_ids()
             .filter(|&o| t.applicable(o, |f| test(&init, f)))
             .collect();
         let mut pref = Vec::new();

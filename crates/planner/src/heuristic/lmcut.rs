@@ -21,7 +21,8 @@ enum Zone {
 
 pub struct LmCut {
     num_facts: usize,
-    /// Relaxed operators: the task's plus an artificial goal operator (last).
+    /// Relaxed operators: the task's plus an artificial goal operator (last). Ids are plain
+    /// `u32` here: the fact space extends the task's by the two artificial facts.
     pre: Vec<Vec<u32>>,
     add: Vec<Vec<u32>>,
     base_cost: Vec<u32>,
@@ -52,15 +53,15 @@ impl LmCut {
             pre.push(if o.pre.is_empty() {
                 vec![art_pre]
             } else {
-                o.pre.clone()
+                o.pre.iter().map(|f| f.get()).collect()
             });
-            add.push(o.add.clone());
+            add.push(o.add.iter().map(|f| f.get()).collect());
             base_cost.push(1);
         }
         pre.push(if task.goal.is_empty() {
             vec![art_pre]
         } else {
-            task.goal.clone()
+            task.goal.iter().map(|f| f.get()).collect()
         });
         add.push(vec![art_goal]);
         base_cost.push(0);

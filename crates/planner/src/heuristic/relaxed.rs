@@ -6,7 +6,7 @@ use crate::state::{is_goal, test};
 use crate::task::{FactId, OpId, Task};
 
 const INF: u32 = u32::MAX;
-const NONE: u32 = u32::MAX;
+const NONE: OpId = OpId::new(u32::MAX);
 const MAX_COST: u32 = 1 << 20;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,7 +46,7 @@ impl<'t> RelaxedHeuristic<'t> {
         let mut count = vec![0u32; nf + 1];
         for o in &task.operators {
             for &p in &o.pre {
-                count[p as usize + 1] += 1;
+                count[p.index() + 1] += 1;
             }
         }
         for f in 0..nf {
@@ -54,16 +54,16 @@ impl<'t> RelaxedHeuristic<'t> {
         }
         let pre_of_start = count.clone();
         let mut fill = count;
-        let mut pre_of = vec![0; pre_of_start[nf] as usize];
+        let mut pre_of = vec![OpId::new(0); pre_of_start[nf] as usize];
         for (i, o) in task.operators.iter().enumerate() {
             for &p in &o.pre {
-                pre_of[fill[p as usize] as usize] = i as OpId;
-                fill[p as usize] += 1;
+                pre_of[fill[p.index()] as usize] = OpId::from_index(i);
+                fill[p.index()] += 1;
             }
         }
         let mut goal_flag = vec![false; nf];
         for &g in &task.goal {
-            goal_flag[g as usize] = true;
+            goal_flag[g.index()] = true;
         }
         RelaxedHeuristic {
             task,
@@ -71,8 +71,9 @@ impl<'t> RelaxedHeuristic<'t> {
             pre_of_start,
             pre_of,
             pre_count: task.operators.iter().map(|o| o.pre.len() as u32).collect(),
-            no_pre_ops: (0..no as u32)
-                .filter(|&i| task.operators[i as usize].pre.is_empty())
+            no_pre_ops: (0..no)
+                .filter(|&i| task.operators[i].pre.is_empty())
+                .map(OpId::from_index)
                 .collect(),
             fact_cost: vec![INF; nf],
             supporter: vec![NONE; nf],
@@ -92,10 +93,10 @@ impl<'t> RelaxedHeuristic<'t> {
         // h_add sums can blow up on contrived tasks; capping keeps the bucket queue small and
         // the pop order monotone (capped values only lose precision, never soundness of h_max).
         let c = cost.saturating_add(1).min(MAX_COST);
-        for &f in &self.task.operators[op as usize].add {
-            if c < self.fact_cost[f as usize] {
-                self.fact_cost[f as usize] = c;
-                self.supporter[f as usize] = op;
+        for &f in &self.task.operators[op.index()].add {
+            if c < self.fact_cost[f.index()] {
+                self.fact_cost[f.index()] = c;
+                self.supporter[f.index()] = op;
                 self.push(c, f);
             }
         }
@@ -122,10 +123,10 @@ impl<'t> RelaxedHeuristic<'t> {
         for (w, &word) in state.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
-                let f = (w as u32) * 64 + bits.trailing_zeros();
+                let f = FactId::new((w as u32) * 64 + bits.trailing_zeros());
                 bits &= bits - 1;
-                if (f as usize) < self.fact_cost.len() {
-                    self.fact_cost[f as usize] = 0;
+                if f.index() < self.fact_cost.len() {
+                    self.fact_cost[f.index()] = 0;
                     self.push(0, f);
                 }
             }
@@ -138,7 +139,7 @@ impl<'t> RelaxedHeuristic<'t> {
             .task
             .goal
             .iter()
-            .filter(|&&g| self.fact_cost[g as usize] != 0)
+            .filter(|&&g| self.fact_cost[g.index()] != 0)
             .count();
         if goals_left == 0 {
             return true;
@@ -155,29 +156,29 @@ impl<'t> RelaxedHeuristic<'t> {
             };
             pos += 1;
             let c = cur as u32;
-            if c > self.fact_cost[f as usize] {
+            if c > self.fact_cost[f.index()] {
                 continue;
             }
-            if self.goal_flag[f as usize] && c > 0 {
+            if self.goal_flag[f.index()] && c > 0 {
                 goals_left -= 1;
                 if goals_left == 0 {
                     return true;
                 }
             }
             let (a, b) = (
-                self.pre_of_start[f as usize] as usize,
-                self.pre_of_start[f as usize + 1] as usize,
+                self.pre_of_start[f.index()] as usize,
+                self.pre_of_start[f.index() + 1] as usize,
             );
             for k in a..b {
                 let op = self.pre_of[k];
-                let oc = &mut self.op_cost[op as usize];
+                let oc = &mut self.op_cost[op.index()];
                 *oc = match self.kind {
                     RelaxedKind::Max => (*oc).max(c),
                     _ => oc.saturating_add(c),
                 };
-                self.unsat[op as usize] -= 1;
-                if self.unsat[op as usize] == 0 {
-                    let cost = self.op_cost[op as usize];
+                self.unsat[op.index()] -= 1;
+                if self.unsat[op.index()] == 0 {
+                    let cost = self.op_cost[op.index()];
                     self.reach(op, cost);
                 }
             }
@@ -201,19 +202,19 @@ impl<'t> RelaxedHeuristic<'t> {
             p.clear();
         }
         while let Some(f) = self.stack.pop() {
-            if self.marked_fact[f as usize] == stamp || test(state, f) {
+            if self.marked_fact[f.index()] == stamp || test(state, f) {
                 continue;
             }
-            self.marked_fact[f as usize] = stamp;
-            let op = self.supporter[f as usize];
-            if op == NONE || self.marked_op[op as usize] == stamp {
+            self.marked_fact[f.index()] = stamp;
+            let op = self.supporter[f.index()];
+            if op == NONE || self.marked_op[op.index()] == stamp {
                 continue;
             }
-            self.marked_op[op as usize] = stamp;
+            self.marked_op[op.index()] = stamp;
             count += 1;
-            let o = &self.task.operators[op as usize];
+            let o = &self.task.operators[op.index()];
             if let Some(p) = pref.as_deref_mut() {
-                if self.op_cost[op as usize] == 0 {
+                if self.op_cost[op.index()] == 0 {
                     p.push(op);
                 }
             }
@@ -234,10 +235,10 @@ impl RelaxedHeuristic<'_> {
         out.clear();
         let stamp = self.stamp;
         for &op in applicable {
-            let adds_subgoal = self.task.operators[op as usize]
+            let adds_subgoal = self.task.operators[op.index()]
                 .add
                 .iter()
-                .any(|&f| self.marked_fact[f as usize] == stamp && self.fact_cost[f as usize] == 1);
+                .any(|&f| self.marked_fact[f.index()] == stamp && self.fact_cost[f.index()] == 1);
             if adds_subgoal {
                 out.push(op);
             }
@@ -272,7 +273,7 @@ impl Heuristic for RelaxedHeuristic<'_> {
                     self.task
                         .goal
                         .iter()
-                        .fold(0u32, |s, &g| s.saturating_add(self.fact_cost[g as usize])),
+                        .fold(0u32, |s, &g| s.saturating_add(self.fact_cost[g.index()])),
                 )
             }
             RelaxedKind::Max => {
@@ -283,7 +284,7 @@ impl Heuristic for RelaxedHeuristic<'_> {
                     self.task
                         .goal
                         .iter()
-                        .map(|&g| self.fact_cost[g as usize])
+                        .map(|&g| self.fact_cost[g.index()])
                         .max()
                         .unwrap_or(0),
                 )

@@ -13,6 +13,8 @@ use crate::succgen::SuccessorGenerator;
 use crate::task::{OpId, Task};
 
 const NONE: u32 = u32::MAX;
+/// The root state's (never read) parent operator.
+const NO_OP: OpId = OpId::new(u32::MAX);
 const UNKNOWN: u32 = u32::MAX;
 const DEAD: u32 = u32::MAX - 1;
 
@@ -66,7 +68,7 @@ fn astar_core(
     let succgen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(task.num_facts());
     let mut parent: Vec<u32> = Vec::new();
-    let mut parent_op: Vec<u32> = Vec::new();
+    let mut parent_op: Vec<OpId> = Vec::new();
     let mut g: Vec<u32> = Vec::new();
     let mut h: Vec<u32> = Vec::new();
     let mut open: BinaryHeap<Reverse<Entry>> = BinaryHeap::new();
@@ -79,7 +81,7 @@ fn astar_core(
     let init = pack(&task.init, registry.words());
     let (init_id, _) = registry.insert(&init);
     parent.push(NONE);
-    parent_op.push(NONE);
+    parent_op.push(NO_OP);
     g.push(0);
     stats.evaluated += 1;
     match heuristic.evaluate(&init, None) {
@@ -118,7 +120,7 @@ fn astar_core(
         succgen.applicable(task, &state, &mut applicable);
         for &op in &applicable {
             stats.generated += 1;
-            apply_into(&state, &task.operators[op as usize], &mut succ);
+            apply_into(&state, &task.operators[op.index()], &mut succ);
             let (id, new) = registry.insert(&succ);
             let ng = gs + 1;
             if new {

@@ -54,7 +54,12 @@ pub fn ehc(
         phase += 1;
         visited[current as usize] = phase;
         nodes.clear();
-        nodes.push((current, u32::MAX, 0, std::mem::take(&mut current_helpful)));
+        nodes.push((
+            current,
+            u32::MAX,
+            OpId::new(0),
+            std::mem::take(&mut current_helpful),
+        ));
         let mut head = 0usize;
         let mut found: Option<(usize, u32)> = None;
         'phase: while head < nodes.len() {
@@ -69,7 +74,7 @@ pub fn ehc(
                     return EhcResult::LimitReached(limit);
                 }
                 stats.generated += 1;
-                apply_into(registry.get(u), &task.operators[op as usize], &mut succ);
+                apply_into(registry.get(u), &task.operators[op.index()], &mut succ);
                 let (v, new) = registry.insert(&succ);
                 if new {
                     visited.push(0);

@@ -10,6 +10,8 @@ use crate::succgen::SuccessorGenerator;
 use crate::task::{OpId, Task};
 
 const NONE: u32 = u32::MAX;
+/// The root state's (never read) parent operator.
+const NO_OP: OpId = OpId::new(u32::MAX);
 /// One pop in this many goes to the type-based queue, when it is enabled.
 const TYPED_SHARE: u64 = 8;
 
@@ -37,14 +39,15 @@ impl Default for GreedyConfig {
 }
 
 struct Queues {
-    lists: [BucketQueue<(u32, OpId)>; 2],
-    typed: Option<TypeBuckets<(u32, OpId)>>,
+    /// Entries are (state, raw `OpId`) in lazy mode, (state, h) in eager mode.
+    lists: [BucketQueue<(u32, u32)>; 2],
+    typed: Option<TypeBuckets<(u32, u32)>>,
     priority: [i64; 3],
     pops: u64,
 }
 
 impl Queues {
-    fn pop(&mut self) -> Option<(u32, OpId)> {
+    fn pop(&mut self) -> Option<(u32, u32)> {
         // The non-empty list with the lowest priority; ties go to the first list, as in
         // Fast Downward's alternation open list.
         self.pops += 1;
@@ -105,7 +108,7 @@ pub fn greedy(
     let init = pack(&task.init, registry.words());
     let (init_id, _) = registry.insert(&init);
     parent.push(NONE);
-    parent_op.push(NONE);
+    parent_op.push(NO_OP);
     depth.push(0);
     // In eager mode, each state's own value; in lazy mode the next state to evaluate.
     let mut pending: Option<u32> = Some(init_id);
@@ -130,7 +133,8 @@ pub fn greedy(
                     return Outcome::Unsolvable(exhausted(registry.len()), stats);
                 };
                 if config.lazy {
-                    apply_into(registry.get(p), &task.operators[op as usize], &mut succ);
+                    let op = OpId::new(op);
+                    apply_into(registry.get(p), &task.operators[op.index()], &mut succ);
                     let (id, new) = registry.insert(&succ);
                     if !new {
                         continue;
@@ -172,26 +176,26 @@ pub fn greedy(
         }
         if want_pref {
             for &op in &preferred {
-                is_preferred[op as usize] = stamp;
+                is_preferred[op.index()] = stamp;
             }
         }
         succgen.applicable(task, state, &mut applicable);
         if config.lazy {
             for &op in &applicable {
                 stats.generated += 1;
-                queues.lists[0].push(h, (sid, op));
-                if want_pref && is_preferred[op as usize] == stamp {
-                    queues.lists[1].push(h, (sid, op));
+                queues.lists[0].push(h, (sid, op.get()));
+                if want_pref && is_preferred[op.index()] == stamp {
+                    queues.lists[1].push(h, (sid, op.get()));
                 }
                 if let Some(t) = queues.typed.as_mut() {
-                    t.push((h, depth[sid as usize] + 1), (sid, op));
+                    t.push((h, depth[sid as usize] + 1), (sid, op.get()));
                 }
             }
         } else {
             let state = registry.get(sid).to_vec();
             for &op in &applicable {
                 stats.generated += 1;
-                apply_into(&state, &task.operators[op as usize], &mut succ);
+                apply_into(&state, &task.operators[op.index()], &mut succ);
                 let (id, new) = registry.insert(&succ);
                 if !new {
                     continue;
@@ -209,7 +213,7 @@ pub fn greedy(
                     return Outcome::Plan(extract(id, &parent, &parent_op), stats);
                 }
                 queues.lists[0].push(hs, (id, hs));
-                if want_pref && is_preferred[op as usize] == stamp {
+                if want_pref && is_preferred[op.index()] == stamp {
                     queues.lists[1].push(hs, (id, hs));
                 }
                 if let Some(t) = queues.typed.as_mut() {

@@ -11,6 +11,8 @@ use crate::succgen::SuccessorGenerator;
 use crate::task::{OpId, Task};
 
 const NONE: u32 = u32::MAX;
+/// The root state's (never read) parent operator.
+const NO_OP: OpId = OpId::new(u32::MAX);
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LamaConfig {
@@ -80,7 +82,7 @@ pub fn lama(task: &Task, config: LamaConfig, budget: Budget) -> Outcome {
     let init = pack(&task.init, registry.words());
     let (init_id, _) = registry.insert(&init);
     parent.push(NONE);
-    parent_op.push(NONE);
+    parent_op.push(NO_OP);
     lm.record_new(init_id, None, &init);
     let mut pending = Some(init_id);
 
@@ -102,7 +104,7 @@ pub fn lama(task: &Task, config: LamaConfig, budget: Budget) -> Outcome {
                     stats.approx_bytes = bytes(&registry, &queues, &lm, parent.len()) as u64;
                     return Outcome::Unsolvable(exhausted(registry.len()), stats);
                 };
-                apply_into(registry.get(p), &task.operators[op as usize], &mut succ);
+                apply_into(registry.get(p), &task.operators[op.index()], &mut succ);
                 let (id, new) = registry.insert(&succ);
                 if !new {
                     // Path-dependent status still learns from the new path.
@@ -152,18 +154,18 @@ pub fn lama(task: &Task, config: LamaConfig, budget: Budget) -> Outcome {
             stamp = 1;
         }
         for &op in &preferred {
-            is_preferred[op as usize] = stamp;
+            is_preferred[op.index()] = stamp;
         }
         if config.landmark_preferred {
             for &op in &lm_preferred {
-                is_preferred[op as usize] = stamp;
+                is_preferred[op.index()] = stamp;
             }
         }
         for &op in &applicable {
             stats.generated += 1;
             queues.lists[0].push(h_ff, (sid, op));
             queues.lists[2].push(h_lm, (sid, op));
-            if is_preferred[op as usize] == stamp {
+            if is_preferred[op.index()] == stamp {
                 queues.lists[1].push(h_ff, (sid, op));
                 queues.lists[3].push(h_lm, (sid, op));
             }
