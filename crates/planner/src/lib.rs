@@ -7,7 +7,6 @@
 
 pub mod error;
 pub mod explain;
-mod fxhash;
 pub mod ground;
 pub mod heuristic;
 pub mod plan;

@@ -3,7 +3,8 @@
 //! if it still reaches the goal. Quadratic in plan length, cheap next to search; a deadline
 //! stops the elimination with the shortest plan found so far.
 
-use crate::fxhash::FxHashMap;
+use rustc_hash::FxHashMap;
+
 use crate::search::Deadline;
 use crate::state::{apply_into, is_goal, pack, test};
 use crate::task::{OpId, Task};

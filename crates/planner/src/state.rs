@@ -3,12 +3,26 @@
 //! States are identified by dense `StateId`s in insertion order; the hash table stores ids only
 //! and compares against the arena, so a state costs `words × 8` bytes plus about 8 table bytes.
 
-use crate::fxhash::hash_words;
+use std::hash::Hasher as _;
+
+use rustc_hash::FxHasher;
+
 use crate::task::{FactId, Operator, Task};
 
 pub type StateId = u32;
 
 const EMPTY: u32 = u32::MAX;
+
+/// Hash of a packed state for the registry's table: Fx over its words (`FxHasher::finish`
+/// rotates high bits down, so the low bits that pick a slot depend on every word).
+#[inline]
+fn hash_words(words: &[u64]) -> u64 {
+    let mut h = FxHasher::default();
+    for &w in words {
+        h.write_u64(w);
+    }
+    h.finish()
+}
 
 /// Number of 64-bit words for `num_facts` bits (at least one, so states are never empty).
 pub fn words_for(num_facts: usize) -> usize {

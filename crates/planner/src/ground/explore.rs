@@ -3,9 +3,10 @@
 
 use std::collections::VecDeque;
 
+use rustc_hash::{FxHashMap, FxHashSet};
+
 use super::normalise::{Normalised, SAtom, STerm, Schema};
 use super::UNBOUND;
-use crate::fxhash::{FxHashMap, FxHashSet};
 use crate::search::Ticker;
 
 /// Atoms of one predicate in the order they were reached, indexed by argument value.

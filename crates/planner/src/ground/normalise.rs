@@ -2,10 +2,10 @@
 //! ids, types flattened to per-parameter object lists, constants and equality folded.
 
 use pddl::{Atom, Domain, Literal, Problem, Term, Type};
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use crate::error::Error;
 use crate::explain::AtomRef;
-use crate::fxhash::{FxHashMap, FxHashSet};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum STerm {

@@ -60,7 +60,7 @@ impl<T> BucketQueue<T> {
 /// key; a pop picks a type uniformly at random, then an entry of it uniformly at random. The
 /// generator is a fixed-seed xorshift, so runs are reproducible.
 pub(crate) struct TypeBuckets<T> {
-    index: crate::fxhash::FxHashMap<(u32, u32), usize>,
+    index: rustc_hash::FxHashMap<(u32, u32), usize>,
     buckets: Vec<Vec<T>>,
     keys: Vec<(u32, u32)>,
     /// Bucket ids that are non-empty, for O(1) uniform choice.
