@@ -3,12 +3,26 @@
 //! States are identified by dense `StateId`s in insertion order; the hash table stores ids only
 //! and compares against the arena, so a state costs `words × 8` bytes plus about 8 table bytes.
 
-use crate::fxhash::hash_words;
+use std::hash::Hasher as _;
+
+use rustc_hash::FxHasher;
+
 use crate::task::{FactId, Operator, Task};
 
 pub type StateId = u32;
 
 const EMPTY: u32 = u32::MAX;
+
+/// Hash of a packed state for the registry's table: Fx over its words (`FxHasher::finish`
+/// rotates high bits down, so the low bits that pick a slot depend on every word).
+#[inline]
+fn hash_words(words: &[u64]) -> u64 {
+    let mut h = FxHasher::default();
+    for &w in words {
+        h.write_u64(w);
+    }
+    h.finish()
+}
 
 /// Number of 64-bit words for `num_facts` bits (at least one, so states are never empty).
 pub fn words_for(num_facts: usize) -> usize {
@@ -17,17 +31,17 @@ pub fn words_for(num_facts: usize) -> usize {
 
 #[inline]
 pub fn test(state: &[u64], fact: FactId) -> bool {
-    (state[(fact >> 6) as usize] >> (fact & 63)) & 1 == 1
+    (state[fact.index() >> 6] >> (fact.get() & 63)) & 1 == 1
 }
 
 #[inline]
 pub fn set(state: &mut [u64], fact: FactId) {
-    state[(fact >> 6) as usize] |= 1 << (fact & 63);
+    state[fact.index() >> 6] |= 1 << (fact.get() & 63);
 }
 
 #[inline]
 pub fn clear(state: &mut [u64], fact: FactId) {
-    state[(fact >> 6) as usize] &= !(1 << (fact & 63));
+    state[fact.index() >> 6] &= !(1 << (fact.get() & 63));
 }
 
 /// Packs a list of true facts.
@@ -64,7 +78,7 @@ pub fn unpack(state: &[u64]) -> Vec<FactId> {
         let mut bits = word;
         while bits != 0 {
             let b = bits.trailing_zeros();
-            out.push((w as u32) * 64 + b);
+            out.push(FactId::new((w as u32) * 64 + b));
             bits &= bits - 1;
         }
     }
@@ -176,13 +190,13 @@ mod tests {
         let mut reg = StateRegistry::new(130);
         let mut ids = Vec::new();
         for i in 0..5000u32 {
-            let s = pack(&[i % 130, (i * 7) % 130, 129], reg.words());
+            let s = pack(&[i % 130, (i * 7) % 130, 129].map(FactId::new), reg.words());
             ids.push(reg.insert(&s));
         }
         let distinct = reg.len();
         assert!(distinct < 5000);
         for i in 0..5000u32 {
-            let s = pack(&[i % 130, (i * 7) % 130, 129], reg.words());
+            let s = pack(&[i % 130, (i * 7) % 130, 129].map(FactId::new), reg.words());
             let (id, new) = reg.insert(&s);
             assert!(!new);
             assert_eq!(id, ids[i as usize].0);
@@ -194,7 +208,7 @@ mod tests {
 
     #[test]
     fn unpack_inverts_pack() {
-        let facts = vec![0, 5, 63, 64, 100, 191];
+        let facts = [0, 5, 63, 64, 100, 191].map(FactId::new).to_vec();
         assert_eq!(unpack(&pack(&facts, 3)), facts);
     }
 }

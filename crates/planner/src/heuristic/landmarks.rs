@@ -80,12 +80,12 @@ impl Landmarks {
         let mut consumers: Vec<Vec<OpId>> = vec![Vec::new(); nf];
         for (i, o) in task.operators.iter().enumerate() {
             for &p in &o.pre {
-                consumers[p as usize].push(i as OpId);
+                consumers[p.index()].push(OpId::from_index(i));
             }
         }
         let mut is_init = vec![false; nf];
         for &f in &task.init {
-            is_init[f as usize] = true;
+            is_init[f.index()] = true;
         }
         // `None` = not (yet) relaxed-reachable, the top of the lattice.
         let mut lm: Vec<Option<Vec<FactId>>> = vec![None; nf];
@@ -93,16 +93,16 @@ impl Landmarks {
         let mut op_queue = std::collections::VecDeque::new();
         let mut op_queued = vec![false; no];
         for &f in &task.init {
-            lm[f as usize] = Some(vec![f]);
+            lm[f.index()] = Some(vec![f]);
         }
         for (i, o) in task.operators.iter().enumerate() {
             for &p in &o.pre {
-                if is_init[p as usize] {
+                if is_init[p.index()] {
                     unsat[i] -= 1;
                 }
             }
             if unsat[i] == 0 {
-                op_queue.push_back(i as OpId);
+                op_queue.push_back(OpId::from_index(i));
                 op_queued[i] = true;
             }
         }
@@ -111,24 +111,24 @@ impl Landmarks {
         // FIFO worklist of operators whose precondition landmarks changed; sets only shrink
         // once defined, so this terminates.
         while let Some(op) = op_queue.pop_front() {
-            op_queued[op as usize] = false;
-            let o = &task.operators[op as usize];
+            op_queued[op.index()] = false;
+            let o = &task.operators[op.index()];
             acc.clear();
             for &p in &o.pre {
-                let Some(set) = lm[p as usize].as_ref() else {
+                let Some(set) = lm[p.index()].as_ref() else {
                     unreachable!("operators are queued only once all preconditions are reached")
                 };
                 union(&acc, set, &mut tmp);
                 std::mem::swap(&mut acc, &mut tmp);
             }
             for &f in &o.add {
-                if is_init[f as usize] {
+                if is_init[f.index()] {
                     continue;
                 }
                 union(&acc, &[f], &mut tmp);
-                let (changed, newly) = match lm[f as usize].as_mut() {
+                let (changed, newly) = match lm[f.index()].as_mut() {
                     None => {
-                        lm[f as usize] = Some(tmp.clone());
+                        lm[f.index()] = Some(tmp.clone());
                         (true, true)
                     }
                     Some(old) => {
@@ -141,12 +141,12 @@ impl Landmarks {
                 if !changed {
                     continue;
                 }
-                for &c in &consumers[f as usize] {
+                for &c in &consumers[f.index()] {
                     if newly {
-                        unsat[c as usize] -= 1;
+                        unsat[c.index()] -= 1;
                     }
-                    if unsat[c as usize] == 0 && !op_queued[c as usize] {
-                        op_queued[c as usize] = true;
+                    if unsat[c.index()] == 0 && !op_queued[c.index()] {
+                        op_queued[c.index()] = true;
                         op_queue.push_back(c);
                     }
                 }
@@ -155,18 +155,18 @@ impl Landmarks {
         let mut goal_landmarks = Vec::new();
         let mut facts: Vec<FactId> = Vec::new();
         for &g in &task.goal {
-            let set = lm[g as usize].clone().unwrap_or_else(|| vec![g]);
+            let set = lm[g.index()].clone().unwrap_or_else(|| vec![g]);
             union(&facts, &set, &mut tmp);
             std::mem::swap(&mut facts, &mut tmp);
             goal_landmarks.push(set);
         }
         let mut index = vec![usize::MAX; nf];
         for (i, &f) in facts.iter().enumerate() {
-            index[f as usize] = i;
+            index[f.index()] = i;
         }
         let mut is_goal = vec![false; facts.len()];
         for &g in &task.goal {
-            is_goal[index[g as usize]] = true;
+            is_goal[index[g.index()]] = true;
         }
         // Shared preconditions of all reachable achievers, restricted to landmarks.
         let mut shared: Vec<Option<Vec<FactId>>> = vec![None; facts.len()];
@@ -175,15 +175,15 @@ impl Landmarks {
                 continue;
             }
             for &f in &o.add {
-                let li = index[f as usize];
-                if li == usize::MAX || is_init[f as usize] {
+                let li = index[f.index()];
+                if li == usize::MAX || is_init[f.index()] {
                     continue;
                 }
                 let pre: Vec<FactId> = o
                     .pre
                     .iter()
                     .copied()
-                    .filter(|&p| index[p as usize] != usize::MAX && p != f)
+                    .filter(|&p| index[p.index()] != usize::MAX && p != f)
                     .collect();
                 shared[li] = Some(match shared[li].take() {
                     None => pre,
@@ -196,7 +196,7 @@ impl Landmarks {
             .map(|s| {
                 s.unwrap_or_default()
                     .into_iter()
-                    .map(|p| index[p as usize])
+                    .map(|p| index[p.index()])
                     .collect()
             })
             .collect();
@@ -237,7 +237,7 @@ impl<'t> LandmarkCount<'t> {
         let landmarks = Landmarks::compute(task);
         let mut index = vec![usize::MAX; task.num_facts()];
         for (i, &f) in landmarks.facts.iter().enumerate() {
-            index[f as usize] = i;
+            index[f.index()] = i;
         }
         let op_adds = task
             .operators
@@ -245,7 +245,7 @@ impl<'t> LandmarkCount<'t> {
             .map(|o| {
                 o.add
                     .iter()
-                    .map(|&f| index[f as usize])
+                    .map(|&f| index[f.index()])
                     .filter(|&i| i != usize::MAX)
                     .collect()
             })
@@ -360,7 +360,7 @@ impl<'t> LandmarkCount<'t> {
         }
         if let Some(p) = pref {
             for &op in applicable {
-                if self.op_adds[op as usize].iter().any(|&i| self.needed[i]) {
+                if self.op_adds[op.index()].iter().any(|&i| self.needed[i]) {
                     p.push(op);
                 }
             }
@@ -370,198 +370,4 @@ impl<'t> LandmarkCount<'t> {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::ground::{ground, Grounded};
-
-    const DOMAIN: &str = include_str!("../../tests/fixtures/blocks-domain.pddl");
-
-    fn task(problem: &str) -> Task {
-        let d = pddl::parse_domain(DOMAIN, "blocks-domain.pddl").expect("fixture parses");
-        let p = pddl::parse_problem(problem, "p.pddl").expect("problem parses");
-        match ground(&d, &p).expect("grounds") {
-            Grounded::Task(t) => t,
-            Grounded::Unsolvable(e) => panic!("fixture unsolvable: {e}"),
-        }
-    }
-
-    fn names(t: &Task, facts: &[FactId]) -> Vec<String> {
-        let mut v: Vec<String> = facts.iter().map(|&f| t.fact_name(f)).collect();
-        v.sort();
-        v
-    }
-
-    const SUSSMAN: &str = include_str!("../../tests/fixtures/blocks-problem.pddl");
-
-    #[test]
-    fn sussman_landmarks_are_the_expected_facts() {
-        let t = task(SUSSMAN);
-        let lms = Landmarks::compute(&t);
-        // C on A, B on table; goal (on a b) (on b c). Every plan must hold a and b, clear c
-        // (already true), clear a (after unstacking c) and thus hold c first.
-        let got = names(&t, &lms.facts);
-        for must in [
-            "(on a b)",
-            "(on b c)",
-            "(holding a)",
-            "(holding b)",
-            "(clear a)",
-            "(clear b)",
-            "(clear c)",
-            "(handempty)",
-            "(on c a)",
-            "(ontable a)",
-            "(ontable b)",
-        ] {
-            assert!(
-                got.contains(&must.to_string()),
-                "{must} missing from {got:?}"
-            );
-        }
-        // Not landmarks: c may go on the table or onto b (before b moves)... (on c b) is avoidable.
-        assert!(!got.contains(&"(on c b)".to_string()), "{got:?}");
-        assert!(!got.contains(&"(ontable c)".to_string()), "{got:?}");
-        assert_eq!(got.len(), 11, "{got:?}");
-        // holding a is ordered before on a b.
-        let idx = |n: &str| {
-            lms.facts
-                .iter()
-                .position(|&f| t.fact_name(f) == n)
-                .expect("landmark")
-        };
-        assert!(lms.before[idx("(on a b)")].contains(&idx("(holding a)")));
-        assert!(lms.before[idx("(on a b)")].contains(&idx("(clear b)")));
-        assert!(lms.is_goal[idx("(on b c)")]);
-        assert!(!lms.is_goal[idx("(holding a)")]);
-    }
-
-    /// Every landmark holds at some point of every plan: check on all plans of a small task
-    /// by breadth-first enumeration of bounded-length action sequences.
-    #[test]
-    fn landmarks_hold_on_every_short_plan() {
-        let t = task(SUSSMAN);
-        let lms = Landmarks::compute(&t);
-        let words = crate::state::words_for(t.num_facts());
-        let init = crate::state::pack(&t.init, words);
-        // (state, landmarks seen) frontier up to depth 8 (optimal is 6).
-        let mut frontier = vec![(init.clone(), lm_seen(&lms, &init, vec![false; lms.len()]))];
-        let mut plans = 0;
-        for _ in 0..8 {
-            let mut next = Vec::new();
-            for (s, seen) in &frontier {
-                for op in 0..t.num_operators() as OpId {
-                    if !t.applicable(op, |f| test(s, f)) {
-                        continue;
-                    }
-                    let mut succ = Vec::new();
-                    crate::state::apply_into(s, &t.operators[op as usize], &mut succ);
-                    let seen = lm_seen(&lms, &succ, seen.clone());
-                    if is_goal(&t, &succ) {
-                        plans += 1;
-                        assert!(seen.iter().all(|&b| b), "a plan misses a landmark");
-                    }
-                    next.push((succ, seen));
-                }
-            }
-            frontier = next;
-        }
-        assert!(plans > 0);
-    }
-
-    fn lm_seen(lms: &Landmarks, s: &[u64], mut seen: Vec<bool>) -> Vec<bool> {
-        for (i, &f) in lms.facts.iter().enumerate() {
-            seen[i] |= test(s, f);
-        }
-        seen
-    }
-
-    #[test]
-    fn h_lm_is_zero_exactly_at_goal_states_and_path_dependent() {
-        let t = task(SUSSMAN);
-        let mut h = LandmarkCount::new(&t);
-        let words = crate::state::words_for(t.num_facts());
-        let init = crate::state::pack(&t.init, words);
-        h.record_new(0, None, &init);
-        let n = h.landmarks().len() as u32;
-        let true_init = h
-            .landmarks()
-            .facts
-            .iter()
-            .filter(|&&f| test(&init, f))
-            .count() as u32;
-        // Initially: landmarks false in init are unreached; none needed again yet except
-        // those ordered before unreached ones and false (none: reached = true here).
-        assert_eq!(h.evaluate(0, &init, &[], None), n - true_init);
-        // Follow an optimal plan: unstack c a, put-down c, pick-up b, stack b c, pick-up a,
-        // stack a b. h never 0 before the end, 0 at the goal.
-        let plan = [
-            "(unstack c a)",
-            "(put-down c)",
-            "(pick-up b)",
-            "(stack b c)",
-            "(pick-up a)",
-            "(stack a b)",
-        ];
-        let mut s = init.clone();
-        let mut prev_h = h.evaluate(0, &init, &[], None);
-        for (k, name) in plan.iter().enumerate() {
-            let op = (0..t.num_operators() as OpId)
-                .find(|&o| t.operator_name(o) == *name)
-                .expect("operator exists");
-            let mut succ = Vec::new();
-            crate::state::apply_into(&s, &t.operators[op as usize], &mut succ);
-            let sid = k as u32 + 1;
-            h.record_new(sid, Some(sid - 1), &succ);
-            let hv = h.evaluate(sid, &succ, &[], None);
-            assert_eq!(hv == 0, is_goal(&t, &succ), "step {k}: h = {hv}");
-            assert!(hv <= prev_h + 1, "step {k}");
-            prev_h = hv;
-            s = succ;
-        }
-        assert_eq!(prev_h, 0);
-        // Path dependence: the state after (unstack c a) (put-down c) recorded without history
-        // counts (on c a), true initially and false now, as not reached.
-        let op = (0..t.num_operators() as OpId)
-            .find(|&o| t.operator_name(o) == "(unstack c a)")
-            .expect("operator");
-        let mut after_unstack = Vec::new();
-        crate::state::apply_into(&init, &t.operators[op as usize], &mut after_unstack);
-        let op = (0..t.num_operators() as OpId)
-            .find(|&o| t.operator_name(o) == "(put-down c)")
-            .expect("operator");
-        let mut after_putdown = Vec::new();
-        crate::state::apply_into(
-            &after_unstack,
-            &t.operators[op as usize],
-            &mut after_putdown,
-        );
-        // State 2 above is after_putdown reached from init; a record without a parent status
-        // has one more landmark to reach.
-        h.record_new(7, None, &after_putdown);
-        let via_path = h.evaluate(2, &after_putdown, &[], None);
-        let jumped = h.evaluate(7, &after_putdown, &[], None);
-        assert_eq!(jumped, via_path + 1);
-        // Intersection over paths: revisiting state 2 from that status forgets (on c a).
-        h.record_revisit(2, 7, &after_putdown);
-        assert_eq!(h.evaluate(2, &after_putdown, &[], None), jumped);
-    }
-
-    #[test]
-    fn preferred_operators_achieve_needed_landmarks() {
-        let t = task(SUSSMAN);
-        let mut h = LandmarkCount::new(&t);
-        let words = crate::state::words_for(t.num_facts());
-        let init = crate::state::pack(&t.init, words);
-        h.record_new(0, None, &init);
-        let applicable: Vec<OpId> = (0..t.num_operators() as OpId)
-            .filter(|&o| t.applicable(o, |f| test(&init, f)))
-            .collect();
-        let mut pref = Vec::new();
-        h.evaluate(0, &init, &applicable, Some(&mut pref));
-        let names: Vec<String> = pref.iter().map(|&o| t.operator_name(o)).collect();
-        // unstack c a (holding c, clear a) and pick-up b (holding b) are useful; nothing else
-        // is applicable but both are.
-        assert!(names.contains(&"(unstack c a)".to_string()), "{names:?}");
-        assert!(names.contains(&"(pick-up b)".to_string()), "{names:?}");
-    }
-}
+mod tests;
