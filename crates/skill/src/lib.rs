@@ -7,12 +7,15 @@
 
 pub mod domain;
 pub mod effects;
+pub mod equivalence;
 pub mod error;
 pub mod explain;
 pub mod frame;
 pub mod json;
 pub mod library;
+pub mod library_json;
 pub mod lift;
+pub mod naming;
 pub mod recording;
 pub mod segment;
 
