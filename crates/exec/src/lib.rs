@@ -7,11 +7,9 @@ pub mod robot_config;
 
 pub use error::Error;
 pub use program::{bind_plan, bind_plan_predicting, skill_program, skill_programs};
-pub mod learn;
 pub mod report;
 pub mod run;
 pub mod study;
 
-pub use learn::{learn_frames, LearnedFrames};
 pub use run::{execute_plan, Execution, Outcome, RunOptions};
 pub use study::{run_study, StudyConfig, StudyOutput};

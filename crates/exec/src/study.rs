@@ -9,7 +9,6 @@
 //! only the timings vary.
 
 use crate::error::Error;
-use crate::learn::{add_demonstrations, learn_frames, LearnedSkill};
 use crate::report::{
     missing_message, rate, ExecutionRow, KindCounts, LearnedSkillRow, MissingSkills, PaperRow,
     PlanRow, ProblemRow, Report, RunRow, TeacherRow, Timings, Totals, FORMAT, PAPER_RUNS,
@@ -24,7 +23,7 @@ use robotcode::Controller;
 use semnet::{SemanticNetwork, Snapshot, Vocabulary};
 use sim::teacher::SkillKind as DemoKind;
 use sim::{Arrangement, Cell, SimRobot, TeacherProfile};
-use skill::{Library, SkillKind};
+use skill::{Added, Library, SegmentOptions, SkillKind};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -212,17 +211,19 @@ fn learn_teacher(
     config: &StudyConfig,
 ) -> Result<Taught, Error> {
     let name = format!("teachers/{}/recording.jsonl", profile.number);
-    let learned = learn_frames(
+    // Frame `i` on line `i + 2`, as in the recording.jsonl written for this teacher.
+    let learned = skill::learn_frames(
         &name,
         &recording.header,
-        &recording.frames,
         &config.run.network,
+        SegmentOptions::default(),
+        recording.frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
     )?;
     let mut library = Library::new();
-    let added = add_demonstrations(&mut library, &learned.demonstrations, &learned.vocabulary)?;
+    let added = library.add_demonstrations(&learned.demonstrations, &learned.vocabulary)?;
     let pruned = added
         .iter()
-        .filter(|a| matches!(a, LearnedSkill::Pruned { .. }))
+        .filter(|a| matches!(a, Added::Pruned { .. }))
         .count();
     if library.skills.is_empty() {
         return Err(Error::Other(format!(
@@ -240,6 +241,7 @@ fn learn_teacher(
     )?;
     let programs = crate::skill_programs(&library)?;
     let drl = robotcode::drl::emit_module(&programs, &config.run.drl)?;
+    let warnings = learned.warnings();
     Ok(Taught {
         profile,
         recording,
@@ -249,7 +251,7 @@ fn learn_teacher(
         domain_text,
         drl,
         pruned,
-        warnings: learned.warnings,
+        warnings,
     })
 }
 

@@ -2,10 +2,9 @@
 //! executed from learned skills reaches its goal (checked against ground truth), and a
 //! deliberately wrong skill makes execution fail with the unobserved effect named.
 
-use exec::learn::add_demonstrations;
 use exec::run::FailureKind;
 use exec::study::{perceive_arrangement, reference_domain, DOMAIN_NAME};
-use exec::{execute_plan, learn_frames, Outcome, RunOptions, StudyConfig};
+use exec::{execute_plan, Outcome, RunOptions, StudyConfig};
 use planner::plan::Plan;
 use sim::{Arrangement, Cell};
 use skill::Library;
@@ -22,15 +21,18 @@ fn learned(cell: &Cell, number: u32) -> (Library, semnet::Vocabulary) {
     profile.idle_between_s = 1.0;
     let recording = sim::record_teacher(cell, &profile).expect("recording");
     let options = RunOptions::default();
-    let frames = learn_frames(
+    let frames = skill::learn_frames(
         "t.jsonl",
         &recording.header,
-        &recording.frames,
         &options.network,
+        skill::SegmentOptions::default(),
+        recording.frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
     )
     .expect("segmentation");
     let mut library = Library::new();
-    add_demonstrations(&mut library, &frames.demonstrations, &frames.vocabulary).expect("skills");
+    library
+        .add_demonstrations(&frames.demonstrations, &frames.vocabulary)
+        .expect("skills");
     (library, frames.vocabulary)
 }
 

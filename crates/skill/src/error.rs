@@ -78,7 +78,4 @@ pub enum Error {
     /// command, yet the planner would use it.
     #[error("{context}: no waypoint between this start and the stop at line {last_line}: the skill would have no motion and no gripper command (press the waypoint button at every pose the robot must pass through)")]
     EmptySkill { context: Context, last_line: usize },
-    /// The semantic network refused a frame.
-    #[error("{context}: network: {message}")]
-    Network { context: Context, message: String },
 }

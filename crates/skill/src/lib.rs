@@ -1,7 +1,7 @@
 //! Demonstrations to lifted skills: segmentation, effect sets, preconditions, lifting, frame
 //! choice, the skill library (skills.json) and its PDDL domain and problems.
 //!
-//! Data flow: frames → [`segment`] → [`Demonstration`] → [`effects`] (Π⁺ Π⁻ Π⁼, NoI) →
+//! Data flow: frames → [`recording`] (network + [`segment`]) → [`Demonstration`] → [`effects`] (Π⁺ Π⁻ Π⁼, NoI) →
 //! [`frame`] (decision tree) → [`lift`] (typed parameters) → [`library`] (named, pruned skills)
 //! → [`domain`] (PDDL domain and problems).
 
@@ -26,10 +26,7 @@ pub use effects::{effect_sets, ground_skill, EffectSets, GroundSkill};
 pub use error::{Context, Error};
 pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
 pub use json::OrderedJson;
-pub use library::{learn_skill, Library, Skill, SkillKind};
+pub use library::{learn_skill, Added, Library, Skill, SkillKind};
 pub use lift::{LiftedAtom, LiftedSkill, Parameter};
-pub use recording::{learn_recording, learn_recording_with};
-pub use segment::{
-    segment_frames, segment_frames_with, Demonstration, NetworkStep, SegmentOptions, Segmented,
-    Segmenter, Source, Unfinished, Waypoint,
-};
+pub use recording::{learn_frames, FrameLearner, LearnedFrames};
+pub use segment::{Demonstration, SegmentOptions, Segmenter, Source, Unfinished, Waypoint};

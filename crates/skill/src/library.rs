@@ -243,13 +243,17 @@ impl Library {
         Added::Kept(name)
     }
 
-    /// Learns every demonstration in order into a fresh library.
-    pub fn learn(demos: &[Demonstration], vocab: &Vocabulary) -> Result<Library, Error> {
-        let mut lib = Library::new();
-        for demo in demos {
-            lib.add(learn_skill(demo, vocab)?);
-        }
-        Ok(lib)
+    /// Learns every demonstration in order into the library: what happened to each, in the
+    /// demonstrations' order (`semskill learn` and the study).
+    pub fn add_demonstrations(
+        &mut self,
+        demos: &[Demonstration],
+        vocab: &Vocabulary,
+    ) -> Result<Vec<Added>, Error> {
+        demos
+            .iter()
+            .map(|demo| Ok(self.add(learn_skill(demo, vocab)?)))
+            .collect()
     }
 
     /// The skill named `name`.

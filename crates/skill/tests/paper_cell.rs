@@ -11,7 +11,7 @@ use semnet::NetworkConfig;
 use sensing::noise::CameraNoise;
 use sensing::synth::{paper_cell_header, Script, PAPER_CUBE_SIZE_M};
 use skill::library::Added;
-use skill::{learn_recording, learn_recording_with, learn_skill};
+use skill::{learn_frames, learn_skill};
 use skill::{FrameAt, Library, SegmentOptions, Skill, SkillKind};
 
 const SEED: u64 = 7;
@@ -60,12 +60,12 @@ fn learned_with(options: SegmentOptions) -> (Library, Vec<Added>) {
     let script = session();
     let config = NetworkConfig::default();
     let frames = script.frames();
-    let segmented = learn_recording_with(
+    let segmented = learn_frames(
         "cell.jsonl",
         script.header(),
         &config,
-        frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
         options,
+        frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
     )
     .expect("segments");
     assert_eq!(segmented.unfinished, None);
@@ -73,10 +73,9 @@ fn learned_with(options: SegmentOptions) -> (Library, Vec<Added>) {
     assert_eq!(segmented.demonstrations.len(), expected);
     let vocab = cell_vocabulary();
     let mut lib = Library::new();
-    let mut outcomes = Vec::new();
-    for demo in &segmented.demonstrations {
-        outcomes.push(lib.add(learn_skill(demo, &vocab).expect("learns")));
-    }
+    let outcomes = lib
+        .add_demonstrations(&segmented.demonstrations, &vocab)
+        .expect("learns");
     (lib, outcomes)
 }
 
@@ -278,10 +277,11 @@ fn the_pick_and_place_splits_into_the_atomic_pick_and_place() {
     let parts: Vec<Skill> = {
         let script = session();
         let frames = script.frames();
-        let segmented = learn_recording(
+        let segmented = learn_frames(
             "cell.jsonl",
             script.header(),
             &NetworkConfig::default(),
+            SegmentOptions::default(),
             frames.iter().enumerate().map(|(i, f)| (i + 2, f)),
         )
         .expect("segments");

@@ -4,8 +4,7 @@
 use crate::config;
 use crate::exit::{bad_input, CmdResult, Code, Failure, OrBadInput};
 use crate::fsutil::OutputDir;
-use skill::library::Added;
-use skill::{learn_skill, Library};
+use skill::{Added, Library};
 use std::path::{Path, PathBuf};
 
 pub fn run(
@@ -34,15 +33,17 @@ pub fn run(
         for warning in &read.warnings {
             eprintln!("semskill: warning: {warning}");
         }
-        for demo in &read.demonstrations {
-            let learned = learn_skill(demo, &read.vocabulary).or_bad_input()?;
+        let added = library
+            .add_demonstrations(&read.demonstrations, &read.vocabulary)
+            .or_bad_input()?;
+        for (demo, added) in read.demonstrations.iter().zip(added) {
             let line = format!(
                 "{}:{}-{}",
                 path.display(),
                 demo.source.first_line,
                 demo.source.last_line
             );
-            match library.add(learned) {
+            match added {
                 Added::Kept(name) => {
                     check_reach(&library, &name, path, demo, &config)?;
                     report.push(format!("  {name:<16} from {line}"))

@@ -37,7 +37,7 @@ pub fn read_recording(
     let options = skill::SegmentOptions {
         split_non_atomic: !keep_non_atomic,
     };
-    let mut learner = exec::learn::FrameLearner::new(
+    let mut learner = skill::FrameLearner::new(
         &path.display().to_string(),
         reader.header(),
         &config.network,
@@ -50,9 +50,9 @@ pub fn read_recording(
     let frames = learner.frames();
     let learned = learner.finish();
     Ok(ReadRecording {
+        warnings: learned.warnings(),
         demonstrations: learned.demonstrations,
         vocabulary: learned.vocabulary,
-        warnings: learned.warnings,
         frames,
     })
 }
