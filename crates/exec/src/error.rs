@@ -60,9 +60,57 @@ pub enum Error {
         .0.iter().map(ToString::to_string).collect::<Vec<_>>().join("; ")
     )]
     ConfigContradictsRecord(Vec<crate::robot_config::Difference>),
-    /// Anything else, with its context.
-    #[error("{0}")]
-    Other(String),
+    /// The simulated robot refused to wait (idle) for `seconds`.
+    #[error("simulator refused wait({seconds}): {message}")]
+    SimulatorWait { seconds: f64, message: String },
+    /// Binding one plan step gave no call or several: a bug of the binder.
+    #[error("step {step}: binding lost the call")]
+    BindingLost { step: usize },
+    /// A plan step whose skill the library lacks (it was bound before: a bug).
+    #[error("step {step}: no skill `{action}`")]
+    UnknownSkill { step: usize, action: String },
+    /// A skill atom that cannot be grounded with the step's arguments.
+    #[error("skill `{skill}`: {message}")]
+    Grounding { skill: String, message: String },
+    /// A skill whose frame names a parameter it does not have.
+    #[error("skill `{skill}`: frame parameter `{parameter}` is not one of its parameters")]
+    FrameParameter { skill: String, parameter: String },
+    /// A study teacher whose recording yields no skill.
+    #[error("teacher #{teacher}: no skill learned from {frames} frames")]
+    NoSkillLearned { teacher: u32, frames: usize },
+    /// The planner's plan for a study run did not validate: a bug of the planner.
+    #[error("internal: teacher #{teacher} problem {problem}: {reason}")]
+    PlanRejected {
+        teacher: u32,
+        problem: String,
+        reason: String,
+    },
+    /// A study run planned but not executed: a bug of the study.
+    #[error("internal: teacher #{teacher} problem {problem}: an execution is missing")]
+    ExecutionMissing { teacher: u32, problem: String },
+    /// The study's teacher count is not 1..=8 (`StudyConfig::validate`).
+    #[error("--teachers: {teachers} is not in 1..=8 (the study has eight teachers)")]
+    StudyTeachers { teachers: usize },
+    /// A study cell the teachers cannot be cast in (`StudyConfig::validate`); `cell` names it.
+    // The simulator's error is shown, not chained as `source` (it would print twice).
+    #[error("{cell}: {}", cell_problem(.error))]
+    StudyCell { cell: String, error: sim::Error },
+    /// A study whose generated code would not drive the cell's gripper valve
+    /// (`StudyConfig::validate`).
+    #[error("{cell}: field gripper.wiring: the cell's valve is {cell_valve}, the configuration's [drl.gripper] drives {drives}: the generated code would not operate this cell's gripper (make them equal)")]
+    StudyWiring {
+        cell: String,
+        cell_valve: String,
+        drives: String,
+    },
+}
+
+/// A cell's problem after its name: `field F: message` for an invalid field.
+fn cell_problem(error: &sim::Error) -> String {
+    match error {
+        sim::Error::Invalid { field, message, .. } => format!("field {field}: {message}"),
+        other => other.to_string(),
+    }
 }
 
 impl From<sim::Error> for Error {

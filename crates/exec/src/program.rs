@@ -22,11 +22,9 @@ pub fn skill_program(skill: &Skill) -> Result<SkillProgram, Error> {
                 .parameters
                 .iter()
                 .position(|p| &p.name == name)
-                .ok_or_else(|| {
-                    Error::Other(format!(
-                        "skill `{}`: frame parameter `{name}` is not one of its parameters",
-                        skill.name
-                    ))
+                .ok_or_else(|| Error::FrameParameter {
+                    skill: skill.name.clone(),
+                    parameter: name.clone(),
                 })?;
             ProgramFrame::Param(index)
         }

@@ -241,7 +241,7 @@ pub fn execute_plan(
     let wait = |robot: &mut SimRobot, seconds: f64| -> Result<(), Error> {
         robot
             .wait(seconds)
-            .map_err(|e| Error::Other(format!("simulator refused wait({seconds}): {e}")))
+            .map_err(|message| Error::SimulatorWait { seconds, message })
     };
     wait(&mut robot, options.idle_s)?;
     perceive(&mut robot, &mut network);
@@ -258,11 +258,7 @@ pub fn execute_plan(
         };
         let call = match bind_plan(&one, library, &snapshot) {
             Ok(mut bound) if bound.len() == 1 => bound.remove(0),
-            Ok(_) => {
-                return Err(Error::Other(format!(
-                    "step {number}: binding lost the call"
-                )))
-            }
+            Ok(_) => return Err(Error::BindingLost { step: number }),
             Err(Error::Binding { message, .. }) => {
                 outcome = failure(
                     Some(number),
@@ -278,7 +274,10 @@ pub fn execute_plan(
         };
         let skill = library
             .get(&step.action)
-            .ok_or_else(|| Error::Other(format!("step {number}: no skill `{}`", step.action)))?;
+            .ok_or_else(|| Error::UnknownSkill {
+                step: number,
+                action: step.action.clone(),
+            })?;
         let binding: BTreeMap<&str, &str> = skill
             .parameters
             .iter()
@@ -286,8 +285,10 @@ pub fn execute_plan(
             .zip(step.args.iter().map(String::as_str))
             .collect();
         let grounding = |atoms: &[LiftedAtom]| {
-            ground(atoms, &binding)
-                .map_err(|e| Error::Other(format!("skill `{}`: {e}", skill.name)))
+            ground(atoms, &binding).map_err(|message| Error::Grounding {
+                skill: skill.name.clone(),
+                message,
+            })
         };
         let add = grounding(&skill.add)?;
         let delete = grounding(&skill.delete)?;

@@ -66,6 +66,62 @@ impl Default for StudyConfig {
     }
 }
 
+impl StudyConfig {
+    /// The study's input checks, before any work: the teacher count, a cell the teachers can
+    /// be cast in, and a gripper the generated code can operate. `cell_name` names the cell in
+    /// errors (its file, or "the embedded paper cell").
+    pub fn validate(&self, cell_name: &str) -> Result<(), Error> {
+        if !(1..=8).contains(&self.teachers) {
+            return Err(Error::StudyTeachers {
+                teachers: self.teachers,
+            });
+        }
+        sim::study_teachers(&self.cell).map_err(|error| Error::StudyCell {
+            cell: cell_name.to_string(),
+            error,
+        })?;
+        // The generated code drives the gripper as [drl.gripper] says; the cell's valve is
+        // wired as its [gripper.wiring] says. If they differ, no program could ever close the
+        // gripper.
+        let wiring = &self.cell.config().gripper.wiring;
+        if self.run.drl.gripper != *wiring {
+            return Err(Error::StudyWiring {
+                cell: cell_name.to_string(),
+                cell_valve: describe_wiring(wiring),
+                drives: describe_wiring(&self.run.drl.gripper),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// `monostable on flange output 1 (ON closes), settle 0.5 s`, for messages.
+fn describe_wiring(w: &robotcode::drl::GripperWiring) -> String {
+    let bank = if w.tool_output {
+        "flange"
+    } else {
+        "control-box"
+    };
+    match w.valve {
+        robotcode::drl::Valve::Monostable => format!(
+            "monostable on {bank} output {} ({} closes), settle {} s",
+            w.output,
+            if w.close_when_on { "ON" } else { "OFF" },
+            w.settle_s
+        ),
+        robotcode::drl::Valve::Bistable => {
+            format!(
+            "bistable on {bank} outputs {} (close) and {} (open), {} pulses of {} s, settle {} s",
+            w.output,
+            w.open_output,
+            if w.close_when_on { "active-high" } else { "active-low" },
+            w.pulse_s,
+            w.settle_s
+        )
+        }
+    }
+}
+
 /// A phase of the study, for progress reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Phase {
@@ -226,11 +282,10 @@ fn learn_teacher(
         .filter(|a| matches!(a, Added::Pruned { .. }))
         .count();
     if library.skills.is_empty() {
-        return Err(Error::Other(format!(
-            "teacher #{}: no skill learned from {} frames",
-            profile.number,
-            recording.frames.len()
-        )));
+        return Err(Error::NoSkillLearned {
+            teacher: profile.number,
+            frames: recording.frames.len(),
+        });
     }
     let domain = skill::domain_from_library(&library, &learned.vocabulary, DOMAIN_NAME)?;
     let domain_text = pddl::print_domain(&domain);
@@ -266,7 +321,10 @@ pub fn perceive_arrangement(
     let mut robot = SimRobot::with_arrangement(cell, arrangement, seed)?;
     robot
         .wait(options.idle_s)
-        .map_err(|e| Error::Other(format!("simulator refused wait: {e}")))?;
+        .map_err(|message| Error::SimulatorWait {
+            seconds: options.idle_s,
+            message,
+        })?;
     let frames = robot.take_frames();
     let mut network = SemanticNetwork::new(robot.header(), &options.network);
     for frame in &frames {
@@ -382,16 +440,18 @@ fn plan_run(
             match planner::validate::validate(&t.domain, &problem, &plan) {
                 Ok(planner::validate::Validation::Valid { .. }) => {}
                 Ok(invalid) => {
-                    return Err(Error::Other(format!(
-                        "internal: teacher #{} problem {}: the planner's plan is {invalid}",
-                        t.profile.number, sp.id
-                    )))
+                    return Err(Error::PlanRejected {
+                        teacher: t.profile.number,
+                        problem: sp.id.clone(),
+                        reason: format!("the planner's plan is {invalid}"),
+                    })
                 }
                 Err(e) => {
-                    return Err(Error::Other(format!(
-                        "internal: teacher #{} problem {}: cannot validate the plan: {e}",
-                        t.profile.number, sp.id
-                    )))
+                    return Err(Error::PlanRejected {
+                        teacher: t.profile.number,
+                        problem: sp.id.clone(),
+                        reason: format!("cannot validate the plan: {e}"),
+                    })
                 }
             }
             row.status = "solved".into();
@@ -486,11 +546,9 @@ pub fn run_study(
     let run = &run;
     let all = sim::study_teachers(cell)?;
     if config.teachers == 0 || config.teachers > all.len() {
-        return Err(Error::Other(format!(
-            "teachers: {} is not in 1..={}",
-            config.teachers,
-            all.len()
-        )));
+        return Err(Error::StudyTeachers {
+            teachers: config.teachers,
+        });
     }
     let study_start = Instant::now();
     let mut timings = Timings::default();
@@ -608,18 +666,17 @@ pub fn run_study(
 
     // Execute every plan.
     let phase_start = Instant::now();
-    let to_run: Vec<&Planned> = planned.iter().filter(|p| p.plan.is_some()).collect();
+    let to_run: Vec<(&Planned, &Plan)> = planned
+        .iter()
+        .filter_map(|p| p.plan.as_ref().map(|plan| (p, plan)))
+        .collect();
     let c = counter(Phase::Execute, to_run.len(), progress);
     let executions: Vec<crate::run::Execution> = to_run
         .par_iter()
-        .map(|p| {
+        .map(|&(p, plan)| {
             let t = &taught[p.teacher];
             let sp = &problems[p.problem];
             let init = &taught[sp.init_teacher].profile;
-            let plan = p
-                .plan
-                .as_ref()
-                .ok_or_else(|| Error::Other("no plan".into()))?;
             let seed = mix(&[
                 config.seed,
                 3,
@@ -693,9 +750,10 @@ fn assemble(
         let execution = match &p.plan {
             None => None,
             Some(plan) => {
-                let e = executions
-                    .next()
-                    .ok_or_else(|| Error::Other("internal: an execution is missing".into()))?;
+                let e = executions.next().ok_or_else(|| Error::ExecutionMissing {
+                    teacher: t.profile.number,
+                    problem: sp.id.clone(),
+                })?;
                 files.push((
                     PathBuf::from("plans")
                         .join(&dir)
@@ -844,4 +902,35 @@ fn assemble(
     files.push((PathBuf::from("report.txt"), report.to_table().into_bytes()));
     files.sort_by(|a, b| a.0.cmp(&b.0));
     Ok(StudyOutput { report, files })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validate_refuses_a_teacher_count_out_of_range_and_a_gripper_the_code_cannot_drive() {
+        let config = StudyConfig::default();
+        assert!(config.validate("paper").is_ok());
+        for teachers in [0, 9] {
+            let bad = StudyConfig {
+                teachers,
+                ..config.clone()
+            };
+            let e = bad.validate("paper").expect_err("out of range");
+            assert_eq!(
+                e.to_string(),
+                format!("--teachers: {teachers} is not in 1..=8 (the study has eight teachers)")
+            );
+        }
+        let mut miswired = config.clone();
+        miswired.run.drl.gripper.output += 1;
+        let e = miswired.validate("cell.toml").expect_err("miswired");
+        assert!(matches!(e, Error::StudyWiring { .. }), "{e:?}");
+        let text = e.to_string();
+        assert!(
+            text.starts_with("cell.toml: field gripper.wiring: the cell's valve is monostable"),
+            "{text}"
+        );
+    }
 }

@@ -3,7 +3,7 @@
 //! programs/), checked before any simulation.
 
 use crate::config;
-use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
+use crate::exit::{CmdResult, Code, OrBadInput};
 use crate::fsutil::OutputDir;
 use exec::study::{Phase, Progress};
 use std::io::{IsTerminal, Write};
@@ -76,11 +76,6 @@ pub fn run(
     config_path: Option<&Path>,
     force: bool,
 ) -> CmdResult {
-    if !(1..=8).contains(&teachers) {
-        return Err(bad_input(format!(
-            "--teachers: {teachers} is not in 1..=8 (the study has eight teachers)"
-        )));
-    }
     let settings = config::load(config_path).or_bad_input()?;
     let cell = match cell_path {
         Some(path) => sim::Cell::from_path(path).or_bad_input()?,
@@ -90,27 +85,6 @@ pub fn run(
         || "the embedded paper cell".to_string(),
         |p| p.display().to_string(),
     );
-    // The teachers must fit the cell: refuse a cell they cannot be cast in before any work.
-    match sim::study_teachers(&cell) {
-        Ok(_) => {}
-        Err(sim::Error::Invalid { field, message, .. }) => {
-            return Err(bad_input(format!("{cell_name}: field {field}: {message}")))
-        }
-        Err(e) => return Err(bad_input(format!("{cell_name}: {e}"))),
-    }
-    // The generated code drives the gripper as [drl.gripper] says; the cell's valve is wired as
-    // its [gripper.wiring] says. If they differ, no program could ever close the gripper.
-    if settings.drl.gripper != cell.config().gripper.wiring {
-        return Err(bad_input(format!(
-            "{cell_name}: field gripper.wiring: the cell's valve is {}, the configuration's \
-             [drl.gripper] drives {}: the generated code would not operate this cell's \
-             gripper (make them equal)",
-            describe_wiring(&cell.config().gripper.wiring),
-            describe_wiring(&settings.drl.gripper)
-        )));
-    }
-    // Before any simulation: an output that cannot be written fails now, not after the study.
-    let output_dir = OutputDir::prepare(out, "study", force)?;
     let defaults = exec::StudyConfig::default();
     let config = exec::StudyConfig {
         cell,
@@ -124,6 +98,10 @@ pub fn run(
         goal_predicates: settings.problem.goal_predicates,
         ..defaults
     };
+    // The teachers must fit the cell and its gripper: refused before any work.
+    config.validate(&cell_name).or_bad_input()?;
+    // Before any simulation: an output that cannot be written fails now, not after the study.
+    let output_dir = OutputDir::prepare(out, "study", force)?;
     let reporter = Reporter::new();
     let progress = |p: Progress| reporter.report(p);
     // Whatever fails inside the study is a bug or a simulator fault, never the user's input.
@@ -137,31 +115,4 @@ pub fn run(
         output.files.len()
     ))?;
     Ok(Code::Success)
-}
-
-/// `monostable on flange output 1 (ON closes), settle 0.5 s`, for messages.
-fn describe_wiring(w: &robotcode::drl::GripperWiring) -> String {
-    let bank = if w.tool_output {
-        "flange"
-    } else {
-        "control-box"
-    };
-    match w.valve {
-        robotcode::drl::Valve::Monostable => format!(
-            "monostable on {bank} output {} ({} closes), settle {} s",
-            w.output,
-            if w.close_when_on { "ON" } else { "OFF" },
-            w.settle_s
-        ),
-        robotcode::drl::Valve::Bistable => {
-            format!(
-            "bistable on {bank} outputs {} (close) and {} (open), {} pulses of {} s, settle {} s",
-            w.output,
-            w.open_output,
-            if w.close_when_on { "active-high" } else { "active-low" },
-            w.pulse_s,
-            w.settle_s
-        )
-        }
-    }
 }
