@@ -21,7 +21,7 @@ use planner::{Engine, Options, SearchLimits, Status};
 use rayon::prelude::*;
 use robotcode::Controller;
 use semnet::{SemanticNetwork, Snapshot, Vocabulary};
-use sim::teacher::SkillKind as DemoKind;
+use sim::teacher::DemoKind;
 use sim::{Arrangement, Cell, SimRobot, TeacherProfile};
 use skill::{Added, Library, SegmentOptions, SkillKind};
 use std::collections::BTreeMap;

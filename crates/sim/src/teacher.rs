@@ -46,9 +46,10 @@ pub enum Step {
     Rearrange(Arrangement),
 }
 
-/// What a demonstrated skill is, in the terms of docs/method.md §7b.
+/// What a teacher demonstrates, in the terms of docs/method.md §7b (the learned skill's kind,
+/// named from the network, is `skill::SkillKind`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum SkillKind {
+pub enum DemoKind {
     Pick,
     Place,
     Stack,
@@ -57,14 +58,14 @@ pub enum SkillKind {
     NonAtomic,
 }
 
-impl SkillKind {
+impl DemoKind {
     pub fn name(self) -> &'static str {
         match self {
-            SkillKind::Pick => "pick",
-            SkillKind::Place => "place",
-            SkillKind::Stack => "stack",
-            SkillKind::Unstack => "unstack",
-            SkillKind::NonAtomic => "non-atomic",
+            DemoKind::Pick => "pick",
+            DemoKind::Place => "place",
+            DemoKind::Stack => "stack",
+            DemoKind::Unstack => "unstack",
+            DemoKind::NonAtomic => "non-atomic",
         }
     }
 }
@@ -109,7 +110,7 @@ pub struct Recording {
     /// Duration of the recording, seconds.
     pub demo_time_s: f64,
     /// The kind of each demonstrated skill, in order.
-    pub skills: Vec<SkillKind>,
+    pub skills: Vec<DemoKind>,
 }
 
 impl Recording {
@@ -133,7 +134,7 @@ impl Recording {
 impl TeacherProfile {
     /// The kind of each demonstrated skill, from the symbolic state the steps go through; an
     /// error when a step is impossible (grasping a covered cube, releasing onto an occupied spot).
-    pub fn skill_kinds(&self, cell: &Cell) -> Result<Vec<SkillKind>, Error> {
+    pub fn skill_kinds(&self, cell: &Cell) -> Result<Vec<DemoKind>, Error> {
         cell.check_arrangement(&self.initial)?;
         cell.check_arrangement(&self.final_arrangement)?;
         let spots = cell.spot_ids();
@@ -171,9 +172,9 @@ impl TeacherProfile {
                                 };
                                 let from = state.remove(k);
                                 demo.push(if spots.contains(&from.on) {
-                                    SkillKind::Pick
+                                    DemoKind::Pick
                                 } else {
-                                    SkillKind::Unstack
+                                    DemoKind::Unstack
                                 });
                                 held = Some(x.clone());
                             }
@@ -192,9 +193,9 @@ impl TeacherProfile {
                                     ));
                                 }
                                 demo.push(if is_spot {
-                                    SkillKind::Place
+                                    DemoKind::Place
                                 } else {
-                                    SkillKind::Stack
+                                    DemoKind::Stack
                                 });
                                 state.push(Placement {
                                     object: x,
@@ -207,7 +208,7 @@ impl TeacherProfile {
                         match demo.as_slice() {
                             [] => return Err(fail("demo", "an empty demonstration".into())),
                             [one] => kinds.push(*one),
-                            _ => kinds.push(SkillKind::NonAtomic),
+                            _ => kinds.push(DemoKind::NonAtomic),
                         }
                     }
                 }
@@ -825,14 +826,14 @@ mod tests {
     use super::*;
     use std::collections::BTreeSet;
 
-    fn counts(kinds: &[SkillKind]) -> [usize; 5] {
-        let n = |k: SkillKind| kinds.iter().filter(|x| **x == k).count();
+    fn counts(kinds: &[DemoKind]) -> [usize; 5] {
+        let n = |k: DemoKind| kinds.iter().filter(|x| **x == k).count();
         [
-            n(SkillKind::Pick),
-            n(SkillKind::Place),
-            n(SkillKind::Stack),
-            n(SkillKind::Unstack),
-            n(SkillKind::NonAtomic),
+            n(DemoKind::Pick),
+            n(DemoKind::Place),
+            n(DemoKind::Stack),
+            n(DemoKind::Unstack),
+            n(DemoKind::NonAtomic),
         ]
     }
 
@@ -869,7 +870,7 @@ mod tests {
         // Some teachers demonstrate non-atomic skills.
         assert!(teachers.iter().any(|t| t
             .skill_kinds(&cell)
-            .is_ok_and(|k| k.contains(&SkillKind::NonAtomic))));
+            .is_ok_and(|k| k.contains(&DemoKind::NonAtomic))));
         // Eight different arrangements, all valid in the cell.
         let finals: BTreeSet<_> = teachers
             .iter()
