@@ -109,3 +109,58 @@ where
     }
     Ok(learner.finish())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sensing::synth::{paper_cell_header, Script, PAPER_CUBE_SIZE_M};
+    use sensing::Event;
+
+    /// A scripted pick of the yellow cube from its spot, as frames.
+    fn pick_frames() -> (Header, Vec<Frame>) {
+        let header = paper_cell_header();
+        let mut pose = header.spots[0].world_from_spot;
+        pose.translation.vector.z += PAPER_CUBE_SIZE_M / 2.0;
+        let objects = vec![("cube_yellow".to_string(), "cube".to_string(), pose)];
+        let mut script = Script::new(header.clone(), objects, 7);
+        script.demo_pick_from_spot("cube_yellow").expect("script");
+        (header, script.frames())
+    }
+
+    fn learn(header: &Header, frames: &[Frame]) -> LearnedFrames {
+        let config = NetworkConfig::default();
+        let mut learner = FrameLearner::new("r.jsonl", header, &config, SegmentOptions::default());
+        for (i, frame) in frames.iter().enumerate() {
+            learner.push(i + 2, frame).expect("valid stream");
+        }
+        assert_eq!(learner.frames(), frames.len());
+        let learned = learner.finish();
+        let lines = frames.iter().enumerate().map(|(i, f)| (i + 2, f));
+        let again = learn_frames("r.jsonl", header, &config, SegmentOptions::default(), lines)
+            .expect("valid stream");
+        assert_eq!(learned, again, "learn_frames is the same driver");
+        learned
+    }
+
+    #[test]
+    fn a_recording_ending_inside_a_skill_keeps_the_complete_ones_and_warns() {
+        let (header, frames) = pick_frames();
+        let whole = learn(&header, &frames);
+        assert_eq!(whole.demonstrations.len(), 1);
+        assert!(whole.warnings().is_empty());
+
+        let start = frames
+            .iter()
+            .position(|f| f.event == Some(Event::Start))
+            .expect("a start");
+        let cut = learn(&header, &frames[..start + 3]);
+        assert!(cut.demonstrations.is_empty());
+        assert_eq!(
+            cut.warnings(),
+            [format!(
+                "r.jsonl:{}: event: the recording ends inside the skill started here; it is dropped, the 0 complete skill(s) before it are kept",
+                start + 2
+            )]
+        );
+    }
+}
