@@ -302,7 +302,7 @@ pub fn execute_plan(
         let result = robotcode::drl::interp::run(&program, &mut robot);
         match result {
             Ok(_) => {}
-            Err(robotcode::Error::Controller { message, .. }) => {
+            Err(robotcode::Error::Controller { error, .. }) => {
                 // Let the world settle so the final snapshot shows where things ended up.
                 wait(&mut robot, options.settle_s)?;
                 perceive(&mut robot, &mut network);
@@ -313,7 +313,7 @@ pub fn execute_plan(
                     FailureKind::RobotStopped,
                     Vec::new(),
                     side_effects(&before, &after, &add, &delete),
-                    format!("the robot stopped: {message}"),
+                    format!("the robot stopped: {error}"),
                 );
                 break;
             }

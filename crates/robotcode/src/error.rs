@@ -81,14 +81,14 @@ pub enum Error {
         message: String,
     },
     /// The controller refused a command (unreachable target...).
-    #[error("{line}:{col}: controller: {message}")]
+    #[error("{line}:{col}: controller: {error}")]
     Controller {
         /// 1-based line.
         line: usize,
         /// 1-based column.
         col: usize,
-        /// The controller's message.
-        message: String,
+        /// What the controller reported.
+        error: crate::ControllerError,
     },
 }
 

@@ -12,7 +12,7 @@ pub mod ir;
 pub mod limits;
 pub mod urscript;
 
-pub use controller::{Controller, ControllerEvent, RecordingController};
+pub use controller::{Controller, ControllerError, ControllerEvent, RecordingController};
 pub use drl::interp::RunStats;
 pub use drl::DrlConfig;
 pub use error::{Error, InterpError};

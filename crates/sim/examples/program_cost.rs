@@ -4,7 +4,7 @@
 
 use geom::nalgebra::{Translation3, UnitQuaternion, Vector3};
 use geom::Pose;
-use robotcode::Controller;
+use robotcode::{Controller, ControllerError};
 use sim::{Cell, SimRobot};
 use std::time::Instant;
 
@@ -16,7 +16,7 @@ fn tool_down_at(p: Vector3<f64>) -> Pose {
 }
 
 /// Grasp (close = true) or release at `at`, through an approach 0.1 m above: 5 moves.
-fn visit(robot: &mut SimRobot, at: Vector3<f64>, close: bool) -> Result<(), String> {
+fn visit(robot: &mut SimRobot, at: Vector3<f64>, close: bool) -> Result<(), ControllerError> {
     let above = at + Vector3::new(0.0, 0.0, 0.1);
     robot.move_linear(&tool_down_at(above), 0.25, 1.0, 1.0)?;
     robot.move_linear(
@@ -47,7 +47,7 @@ fn pose(robot: &SimRobot, id: &str) -> Result<Vector3<f64>, String> {
         .ok_or_else(|| format!("no {id}"))
 }
 
-fn program(robot: &mut SimRobot) -> Result<(), String> {
+fn program(robot: &mut SimRobot) -> Result<(), Box<dyn std::error::Error>> {
     let on_top = Vector3::new(0.0, 0.0, 0.052);
     let red = pose(robot, "cube_red")?;
     visit(robot, red, true)?; // pick red

@@ -24,7 +24,7 @@ use crate::world::World;
 use crate::Error;
 use geom::Pose;
 use robotcode::drl::Valve;
-use robotcode::Controller;
+use robotcode::{Controller, ControllerError};
 use sensing::synth::motion::interpolate;
 use sensing::{Frame, Header};
 use std::collections::BTreeMap;
@@ -89,10 +89,6 @@ pub struct SimRobot {
     perception: Perception,
     header: Header,
     outputs: BTreeMap<(bool, u8), bool>,
-}
-
-fn mm(v: f64) -> f64 {
-    v * 1000.0
 }
 
 impl SimRobot {
@@ -174,36 +170,29 @@ impl SimRobot {
     }
 
     /// Checks that `world_from_tcp` is reachable: within the reach of the base, above the table.
-    pub fn check_reach(&self, world_from_tcp: &Pose) -> Result<(), String> {
+    pub fn check_reach(&self, world_from_tcp: &Pose) -> Result<(), ControllerError> {
         let c = self.world.cell().config();
         let t = world_from_tcp.translation.vector;
         if !t.iter().all(|v| v.is_finite())
             || !world_from_tcp.rotation.coords.iter().all(|v| v.is_finite())
         {
-            return Err("movel target is not a finite pose".to_string());
+            return Err(ControllerError::NonFiniteTarget);
         }
         let base_from_tcp = c.robot.base.pose().inverse() * world_from_tcp;
         let distance = base_from_tcp.translation.vector.norm();
         if distance > c.robot.reach_m {
-            return Err(format!(
-                "movel target ({:.1}, {:.1}, {:.1}) mm is out of reach: {:.0} mm from the base, \
-                 the {} reaches {:.0} mm",
-                mm(t.x),
-                mm(t.y),
-                mm(t.z),
-                mm(distance),
-                c.robot.model,
-                mm(c.robot.reach_m)
-            ));
+            return Err(ControllerError::OutOfReach {
+                world_from_tcp_m: [t.x, t.y, t.z],
+                distance_m: distance,
+                model: c.robot.model.clone(),
+                reach_m: c.robot.reach_m,
+            });
         }
         if t.z < c.table.surface_z_m {
-            return Err(format!(
-                "movel target ({:.1}, {:.1}, {:.1}) mm is below the table surface (z = {:.1} mm)",
-                mm(t.x),
-                mm(t.y),
-                mm(t.z),
-                mm(c.table.surface_z_m)
-            ));
+            return Err(ControllerError::BelowTable {
+                world_from_tcp_m: [t.x, t.y, t.z],
+                surface_z_m: c.table.surface_z_m,
+            });
         }
         Ok(())
     }
@@ -221,21 +210,17 @@ impl Controller for SimRobot {
         speed_m_per_s: f64,
         angular_speed_rad_per_s: f64,
         accel_m_per_s2: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControllerError> {
         if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
-            return Err(format!(
-                "movel with linear speed {speed_m_per_s} m/s: the speed must be positive"
-            ));
+            return Err(ControllerError::InvalidLinearSpeed(speed_m_per_s));
         }
         if !(angular_speed_rad_per_s.is_finite() && angular_speed_rad_per_s > 0.0) {
-            return Err(format!(
-                "movel with angular speed {angular_speed_rad_per_s} rad/s: the speed must be positive"
+            return Err(ControllerError::InvalidAngularSpeed(
+                angular_speed_rad_per_s,
             ));
         }
         if !accel_m_per_s2.is_finite() || accel_m_per_s2 < 0.0 {
-            return Err(format!(
-                "movel with acceleration {accel_m_per_s2} m/s²: must be ≥ 0"
-            ));
+            return Err(ControllerError::InvalidAcceleration(accel_m_per_s2));
         }
         self.check_reach(world_from_tcp)?;
         let from = self.world.world_from_tcp();
@@ -266,13 +251,10 @@ impl Controller for SimRobot {
             let hits = self.world.finger_contacts();
             if !hits.is_empty() {
                 let p = pose.translation.vector;
-                return Err(format!(
-                    "protective stop at ({:.1}, {:.1}, {:.1}) mm: the gripper's fingers hit {}",
-                    mm(p.x),
-                    mm(p.y),
-                    mm(p.z),
-                    hits.join(", ")
-                ));
+                return Err(ControllerError::ProtectiveStop {
+                    world_from_tcp_m: [p.x, p.y, p.z],
+                    hit: hits,
+                });
             }
         }
         // The target exactly, whatever the rounding of the profile.
@@ -280,16 +262,16 @@ impl Controller for SimRobot {
         Ok(())
     }
 
-    fn set_digital_output(&mut self, tool: bool, index: u8, on: bool) -> Result<(), String> {
-        let (kind, max) = if tool {
-            ("flange", 6)
-        } else {
-            ("control box", 16)
-        };
+    fn set_digital_output(
+        &mut self,
+        tool: bool,
+        index: u8,
+        on: bool,
+    ) -> Result<(), ControllerError> {
+        // Flange outputs 1…6, control box outputs 1…16.
+        let max = if tool { 6 } else { 16 };
         if index == 0 || index > max {
-            return Err(format!(
-                "digital output {index} does not exist: {kind} outputs are 1…{max}"
-            ));
+            return Err(ControllerError::NoSuchOutput { tool, index, max });
         }
         let before = self.outputs.insert((tool, index), on);
         let wiring = self.world.cell().config().gripper.wiring.clone();
@@ -321,9 +303,9 @@ impl Controller for SimRobot {
         Ok(())
     }
 
-    fn wait(&mut self, seconds: f64) -> Result<(), String> {
+    fn wait(&mut self, seconds: f64) -> Result<(), ControllerError> {
         if !(seconds.is_finite() && seconds >= 0.0) {
-            return Err(format!("wait({seconds}): the time must be ≥ 0 seconds"));
+            return Err(ControllerError::InvalidWait(seconds));
         }
         let steps = (seconds / self.world.time_step_s() - 1e-9).ceil().max(0.0) as u64;
         for _ in 0..steps {
@@ -357,12 +339,23 @@ mod tests {
         let err = r
             .move_linear(&tool_down_at(0.8, 0.5, 0.2), 0.1, 1.0, 0.5)
             .unwrap_err();
-        assert!(err.contains("out of reach"), "{err}");
-        assert!(err.contains("900 mm"), "{err}");
+        assert!(
+            matches!(&err, ControllerError::OutOfReach { model, .. } if model == "doosan-m0609"),
+            "{err:?}"
+        );
+        let text = err.to_string();
+        assert!(
+            text.contains("(800.0, 500.0, 200.0) mm is out of reach") && text.contains("900 mm"),
+            "{text}"
+        );
         let err = r
             .move_linear(&tool_down_at(0.45, 0.3, -0.01), 0.1, 1.0, 0.5)
             .unwrap_err();
-        assert!(err.contains("below the table"), "{err}");
+        assert!(
+            matches!(err, ControllerError::BelowTable { surface_z_m, .. } if surface_z_m == 0.0),
+            "{err:?}"
+        );
+        assert!(err.to_string().contains("below the table"), "{err}");
         assert_eq!(r.world_from_tcp(), home);
         assert!(r.frames().is_empty());
     }
@@ -373,7 +366,8 @@ mod tests {
         let err = r
             .move_linear(&tool_down_at(0.4, 0.0, 0.2), 0.0, 1.0, 0.5)
             .unwrap_err();
-        assert!(err.contains("speed"), "{err}");
+        assert_eq!(err, ControllerError::InvalidLinearSpeed(0.0));
+        assert!(err.to_string().contains("speed"), "{err}");
     }
 
     #[test]
@@ -433,7 +427,14 @@ mod tests {
         // Another output does nothing to the gripper.
         r.set_digital_output(true, 2, true).expect("output 2");
         assert!(!r.gripper_closed());
-        assert!(r.set_digital_output(true, 7, true).is_err());
+        assert_eq!(
+            r.set_digital_output(true, 7, true),
+            Err(ControllerError::NoSuchOutput {
+                tool: true,
+                index: 7,
+                max: 6
+            })
+        );
         r.set_digital_output(true, 1, true).expect("close");
         r.wait(0.3).expect("wait");
         assert!(r.gripper_closed());
@@ -577,8 +578,9 @@ mod tests {
             .move_linear(&tool_down_at(red.x, red.y + 0.045, red.z), 0.1, 1.5, 1.0)
             .unwrap_err();
         assert!(
-            err.contains("protective stop") && err.contains("cube_red"),
-            "{err}"
+            matches!(&err, ControllerError::ProtectiveStop { hit, .. } if hit.contains(&"cube_red".to_string())),
+            "{err:?}"
         );
+        assert!(err.to_string().starts_with("protective stop at ("), "{err}");
     }
 }

@@ -22,7 +22,7 @@ use std::collections::BTreeMap;
 
 use geom::Pose;
 
-use crate::{Controller, Error, InterpError};
+use crate::{Controller, ControllerError, Error, InterpError};
 use geom::pose_from_posx;
 use parse::{Call, Def, Expr, Item, Pos, Program, Stmt};
 
@@ -296,7 +296,7 @@ impl<'p> Machine<'p, '_> {
                 };
                 self.controller
                     .set_digital_output(tool, index as u8, on)
-                    .map_err(|message| controller_error(call.pos, message))?;
+                    .map_err(|error| controller_error(call.pos, error))?;
                 self.stats.digital_outputs += 1;
                 Ok(Value::None)
             }
@@ -308,7 +308,7 @@ impl<'p> Machine<'p, '_> {
                 }
                 self.controller
                     .wait(seconds)
-                    .map_err(|message| controller_error(call.pos, message))?;
+                    .map_err(|error| controller_error(call.pos, error))?;
                 self.stats.waits += 1;
                 self.stats.wait_seconds += seconds;
                 Ok(Value::None)
@@ -456,17 +456,17 @@ impl<'p> Machine<'p, '_> {
                 angular.to_radians(),
                 linear_acc / 1000.0,
             )
-            .map_err(|message| controller_error(call.pos, message))?;
+            .map_err(|error| controller_error(call.pos, error))?;
         self.stats.moves += 1;
         Ok(Value::None)
     }
 }
 
-fn controller_error(pos: Pos, message: String) -> Error {
+fn controller_error(pos: Pos, error: ControllerError) -> Error {
     Error::Controller {
         line: pos.line,
         col: pos.col,
-        message,
+        error,
     }
 }
 

@@ -242,13 +242,13 @@ fn calls_before_def_and_recursion_fail() {
 fn controller_errors_carry_the_line() {
     struct Refusing;
     impl Controller for Refusing {
-        fn move_linear(&mut self, _: &Pose, _: f64, _: f64, _: f64) -> Result<(), String> {
-            Err("target out of reach".to_string())
+        fn move_linear(&mut self, _: &Pose, _: f64, _: f64, _: f64) -> Result<(), ControllerError> {
+            Err(ControllerError::Other("target out of reach".to_string()))
         }
-        fn set_digital_output(&mut self, _: bool, _: u8, _: bool) -> Result<(), String> {
+        fn set_digital_output(&mut self, _: bool, _: u8, _: bool) -> Result<(), ControllerError> {
             Ok(())
         }
-        fn wait(&mut self, _: f64) -> Result<(), String> {
+        fn wait(&mut self, _: f64) -> Result<(), ControllerError> {
             Ok(())
         }
     }
@@ -259,6 +259,11 @@ fn controller_errors_carry_the_line() {
     .unwrap_err();
     assert_eq!(err.to_string(), "4:1: controller: target out of reach");
     assert_eq!(err.location(), Some((4, 1)));
+    // The controller's report arrives typed, not flattened into text.
+    assert!(
+        matches!(&err, Error::Controller { error: ControllerError::Other(m), .. } if m == "target out of reach"),
+        "{err:?}"
+    );
 }
 
 /// Every construct outside the subset, with the position and wording of its refusal.
