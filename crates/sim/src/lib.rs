@@ -5,6 +5,7 @@
 //! - [`robot`]: [`robot::SimRobot`], a [`robotcode::Controller`] that moves the TCP in straight
 //!   lines, drives the gripper from digital outputs and records camera frames.
 //! - [`teacher`]: virtual teachers giving kinaesthetic demonstrations, written as recordings.
+//! - [`teachers`]: the eight teachers of the study as data, cast into any cell.
 //!
 //! Invariant: what leaves this crate as perception is produced by the camera model only
 //! (noise, flips, dropouts, occlusion). Ground truth ([`world::World::object_poses`]) is for the
@@ -14,11 +15,13 @@ pub mod cell;
 mod perception;
 pub mod robot;
 pub mod teacher;
+pub mod teachers;
 pub mod world;
 
 pub use cell::{Arrangement, Cell, Placement};
 pub use robot::SimRobot;
-pub use teacher::{paper_teachers, record_teacher, study_teachers, Recording, TeacherProfile};
+pub use teacher::{record_teacher, Recording, TeacherProfile};
+pub use teachers::{paper_teachers, study_teachers};
 pub use world::World;
 
 /// Everything that can go wrong in the simulator.
