@@ -5,7 +5,7 @@
 
 use geom::Pose;
 use robotcode::drl::interp::{check, run};
-use robotcode::Controller;
+use robotcode::{Controller, ControllerError};
 
 /// Accepts everything, counts, keeps nothing: a run of up to a million statements stays cheap.
 #[derive(Default)]
@@ -20,7 +20,7 @@ impl Controller for Counting {
         speed_m_per_s: f64,
         angular_speed_rad_per_s: f64,
         accel_m_per_s2: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControllerError> {
         // Literals are finite and speeds checked positive before a command leaves the
         // interpreter: a NaN here would reach the simulator's integrator.
         let finite = |v: &f64| v.is_finite();
@@ -39,12 +39,17 @@ impl Controller for Counting {
         Ok(())
     }
 
-    fn set_digital_output(&mut self, _tool: bool, _index: u8, _on: bool) -> Result<(), String> {
+    fn set_digital_output(
+        &mut self,
+        _tool: bool,
+        _index: u8,
+        _on: bool,
+    ) -> Result<(), ControllerError> {
         self.commands += 1;
         Ok(())
     }
 
-    fn wait(&mut self, seconds: f64) -> Result<(), String> {
+    fn wait(&mut self, seconds: f64) -> Result<(), ControllerError> {
         assert!(seconds >= 0.0 && seconds.is_finite(), "wait({seconds})");
         self.commands += 1;
         Ok(())
