@@ -1,4 +1,4 @@
-//! The last line of defence before names reach generated code: safe-identifier checks.
+//! The last line of defence before names reach generated code: which names a backend may emit.
 //!
 //! The skill learner maps perception and configuration names to `[a-z][a-z0-9_]*` before it
 //! calls a backend; the backend still refuses anything else, and anything that would shadow a
@@ -191,9 +191,10 @@ pub const RESERVED: &[&str] = &[
     "zip",
 ];
 
-/// Why `name` is not a safe identifier, or `None` when it is: `[a-z][a-z0-9_]*`, at most
-/// [`MAX_IDENTIFIER_LEN`] characters, and not in [`RESERVED`].
-pub fn unsafe_reason(name: &str) -> Option<String> {
+/// Why `name` may not be emitted as a function or parameter name, or `None` when it may:
+/// `[a-z][a-z0-9_]*`, at most [`MAX_IDENTIFIER_LEN`] characters, and not in [`RESERVED`].
+/// (Stricter than `sensing::is_safe_identifier`, which checks the character set only.)
+pub fn why_not_emittable(name: &str) -> Option<String> {
     let mut chars = name.chars();
     match chars.next() {
         None => return Some("it is empty".to_string()),
@@ -223,13 +224,14 @@ pub fn unsafe_reason(name: &str) -> Option<String> {
 }
 
 /// True when `name` may be emitted as a function or parameter name.
-pub fn is_safe_identifier(name: &str) -> bool {
-    unsafe_reason(name).is_none()
+pub fn is_emittable_name(name: &str) -> bool {
+    why_not_emittable(name).is_none()
 }
 
-/// Refuses `name` unless it is a safe identifier; `context` says where it was to be used.
-pub fn check_identifier(name: &str, context: &str) -> Result<(), Error> {
-    match unsafe_reason(name) {
+/// Refuses `name` unless it is emittable ([`is_emittable_name`]); `context` says where it was
+/// to be used.
+pub fn check_emittable_name(name: &str, context: &str) -> Result<(), Error> {
+    match why_not_emittable(name) {
         None => Ok(()),
         Some(reason) => Err(Error::Identifier {
             context: context.to_string(),
@@ -260,9 +262,9 @@ mod tests {
             "s1",
             "a_very_long_but_fine_name",
         ] {
-            assert!(is_safe_identifier(name), "{name}");
+            assert!(is_emittable_name(name), "{name}");
         }
-        assert!(is_safe_identifier(&"a".repeat(MAX_IDENTIFIER_LEN)));
+        assert!(is_emittable_name(&"a".repeat(MAX_IDENTIFIER_LEN)));
     }
 
     #[test]
@@ -287,14 +289,14 @@ mod tests {
             "DR_WORLD",
             "x.y",
         ] {
-            assert!(!is_safe_identifier(name), "{name:?} accepted");
+            assert!(!is_emittable_name(name), "{name:?} accepted");
         }
-        assert!(!is_safe_identifier(&"a".repeat(MAX_IDENTIFIER_LEN + 1)));
+        assert!(!is_emittable_name(&"a".repeat(MAX_IDENTIFIER_LEN + 1)));
     }
 
     #[test]
     fn error_names_context_and_escapes_name() {
-        let err = check_identifier("a\"); import os #", "skill name").unwrap_err();
+        let err = check_emittable_name("a\"); import os #", "skill name").unwrap_err();
         let text = err.to_string();
         assert!(
             text.starts_with("skill name: \"a\\\"); import os #\""),

@@ -16,4 +16,5 @@ pub use controller::{Controller, ControllerError, ControllerEvent, RecordingCont
 pub use drl::interp::RunStats;
 pub use drl::DrlConfig;
 pub use error::{Error, InterpError};
+pub use ident::is_emittable_name;
 pub use ir::{ProgramFrame, ProgramWaypoint, SkillProgram, TaskCall};

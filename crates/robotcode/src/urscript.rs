@@ -16,7 +16,7 @@ use std::fmt::Write as _;
 use geom::{ur_from_pose, Pose};
 use serde::{Deserialize, Serialize};
 
-use crate::ident::check_identifier;
+use crate::ident::check_emittable_name;
 use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
 use crate::Error;
 
@@ -138,7 +138,7 @@ pub fn pose_literal(pose: &Pose) -> Option<String> {
 }
 
 fn check_name(name: &str, context: &str) -> Result<(), Error> {
-    check_identifier(name, context)?;
+    check_emittable_name(name, context)?;
     if URSCRIPT_RESERVED.contains(&name) {
         return Err(Error::Identifier {
             context: context.to_string(),

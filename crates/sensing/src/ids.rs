@@ -49,7 +49,9 @@ fn charset_identifier(raw: &str) -> String {
     out
 }
 
-/// True when `name` matches `[a-z][a-z0-9_]*`.
+/// True when `name` matches `[a-z][a-z0-9_]*`, the character set of [`safe_identifier`]'s
+/// results. It does not refuse the [`PDDL_WORDS`], nor the words a robot language reserves
+/// (that is `robotcode::is_emittable_name`).
 pub fn is_safe_identifier(name: &str) -> bool {
     let mut chars = name.chars();
     matches!(chars.next(), Some('a'..='z'))

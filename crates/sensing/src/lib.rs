@@ -13,7 +13,7 @@ pub mod writer;
 
 pub use error::{Error, ErrorKind};
 pub use ids::{is_safe_identifier, safe_identifier};
-pub use reader::{read_scene, read_scene_from, FrameAt, RecordingReader};
+pub use reader::{read_scene, read_scene_from, LocatedFrame, RecordingReader};
 pub use seek::{FramePosition, RecordingExtent, Seek};
 pub use writer::{frame_to_line, header_to_line, RecordingWriter};
 

@@ -32,7 +32,7 @@ pub const LINE_FIELD: &str = "json";
 
 /// A frame and the 1-based line it was read from.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FrameAt {
+pub struct LocatedFrame {
     pub line: usize,
     pub frame: Frame,
 }
@@ -197,12 +197,12 @@ impl<R: BufRead> RecordingReader<R> {
         }
     }
 
-    fn next_frame(&mut self) -> Result<Option<FrameAt>, Error> {
+    fn next_frame(&mut self) -> Result<Option<LocatedFrame>, Error> {
         let Some((line, value)) = self.next_value()? else {
             return Ok(None);
         };
         let frame = self.parse_frame(line, &value)?;
-        Ok(Some(FrameAt { line, frame }))
+        Ok(Some(LocatedFrame { line, frame }))
     }
 
     fn parse_frame(&mut self, line: usize, value: &Value) -> Result<Frame, Error> {
@@ -348,7 +348,7 @@ impl<R: BufRead> RecordingReader<R> {
 }
 
 impl<R: BufRead> Iterator for RecordingReader<R> {
-    type Item = Result<FrameAt, Error>;
+    type Item = Result<LocatedFrame, Error>;
 
     fn next(&mut self) -> Option<Self::Item> {
         if self.finished {

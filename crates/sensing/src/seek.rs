@@ -6,7 +6,7 @@
 //! depends on all frames before it), and nothing after it.
 
 use crate::error::Error;
-use crate::reader::{FrameAt, RecordingReader};
+use crate::reader::{LocatedFrame, RecordingReader};
 use std::io::BufRead;
 
 /// The line of the header: frames start on the line after it.
@@ -40,7 +40,7 @@ pub struct RecordingExtent {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Seek {
     /// The selected frame, with its 0-based index.
-    Found { index: usize, at: FrameAt },
+    Found { index: usize, at: LocatedFrame },
     /// A [`FramePosition::Line`] at or before the header line: no frame is there.
     HeaderLine,
     /// No frame matches: the recording was read to its end, and this is what it holds.
@@ -50,7 +50,7 @@ pub enum Seek {
 impl FramePosition {
     /// Whether `at`, the `index`-th frame, is the one selected. Frames are tried in file order,
     /// so the first frame this is true of is the selected one.
-    pub fn selects(&self, index: usize, at: &FrameAt) -> bool {
+    pub fn selects(&self, index: usize, at: &LocatedFrame) -> bool {
         match *self {
             FramePosition::Index(i) => index == i,
             FramePosition::Line(line) => at.line == line,
@@ -67,7 +67,7 @@ impl<R: BufRead> RecordingReader<R> {
     pub fn seek(
         &mut self,
         position: FramePosition,
-        mut visit: impl FnMut(&FrameAt),
+        mut visit: impl FnMut(&LocatedFrame),
     ) -> Result<Seek, Error> {
         if matches!(position, FramePosition::Line(line) if line <= HEADER_LINE) {
             return Ok(Seek::HeaderLine);

@@ -1,7 +1,9 @@
 //! The recording reader against docs/recording-format.md: every error kind with its exact line and field,
 //! a valid file using every optional feature, recordings that end inside a skill, scenes.
 
-use sensing::{read_scene, read_scene_from, ErrorKind, Event, FrameAt, Header, RecordingReader};
+use sensing::{
+    read_scene, read_scene_from, ErrorKind, Event, Header, LocatedFrame, RecordingReader,
+};
 use std::io::{BufReader, Read, Write};
 
 const NAME: &str = "demo.jsonl";
@@ -33,7 +35,7 @@ fn join(lines: &[String]) -> String {
 
 struct Read_ {
     header: Header,
-    frames: Vec<FrameAt>,
+    frames: Vec<LocatedFrame>,
     unterminated: Option<usize>,
 }
 

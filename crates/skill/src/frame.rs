@@ -62,21 +62,21 @@ impl Branch {
     }
 }
 
-/// When the pose of the frame node is taken.
+/// When the pose of the frame node is taken: at the demonstration's start (G_k) or end.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
 )]
 #[serde(rename_all = "lowercase")]
-pub enum FrameAt {
+pub enum NodePoseAt {
     Start,
     End,
 }
 
-impl FrameAt {
+impl NodePoseAt {
     pub fn as_str(self) -> &'static str {
         match self {
-            FrameAt::Start => "start",
-            FrameAt::End => "end",
+            NodePoseAt::Start => "start",
+            NodePoseAt::End => "end",
         }
     }
 }
@@ -85,7 +85,7 @@ impl FrameAt {
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrameChoice {
     pub branch: Branch,
-    pub node: Option<(String, FrameAt)>,
+    pub node: Option<(String, NodePoseAt)>,
     pub world_from_frame: Pose,
 }
 
@@ -151,7 +151,12 @@ pub fn related_added(ground: &GroundSkill, object: &str, vocab: &Vocabulary) -> 
     out
 }
 
-fn pose_at(snapshot: &Snapshot, node: &str, at: FrameAt, context: &Context) -> Result<Pose, Error> {
+fn pose_at(
+    snapshot: &Snapshot,
+    node: &str,
+    at: NodePoseAt,
+    context: &Context,
+) -> Result<Pose, Error> {
     snapshot
         .nodes
         .get(node)
@@ -176,7 +181,7 @@ fn pick_anchor(
         .map(|n| n.world_from_node.translation.vector);
     let mut scored = Vec::with_capacity(candidates.len());
     for n in candidates {
-        let pose = pose_at(g_end, n, FrameAt::End, context)?;
+        let pose = pose_at(g_end, n, NodePoseAt::End, context)?;
         let d = object_at.map_or(0.0, |o| (pose.translation.vector - o).norm());
         scored.push((d, n));
     }
@@ -208,7 +213,7 @@ pub fn choose_frame(
         world_from_frame: Pose::identity(),
     };
     let at_node =
-        |branch, node: String, at: FrameAt, snapshot: &Snapshot| -> Result<FrameChoice, Error> {
+        |branch, node: String, at: NodePoseAt, snapshot: &Snapshot| -> Result<FrameChoice, Error> {
             let world_from_frame = pose_at(snapshot, &node, at, context)?;
             Ok(FrameChoice {
                 branch,
@@ -230,7 +235,7 @@ pub fn choose_frame(
             object: o.to_string(),
             onto: Some(n.clone()),
         };
-        return at_node(branch, n, FrameAt::End, g_end);
+        return at_node(branch, n, NodePoseAt::End, g_end);
     }
     if let Some(o) = held_objects(&e.added, vocab) {
         return at_node(
@@ -238,7 +243,7 @@ pub fn choose_frame(
                 object: o.to_string(),
             },
             o.to_string(),
-            FrameAt::Start,
+            NodePoseAt::Start,
             g_start,
         );
     }
@@ -255,7 +260,7 @@ pub fn choose_frame(
             object: o.to_string(),
             onto: Some(n.clone()),
         };
-        return at_node(branch, n, FrameAt::End, g_end);
+        return at_node(branch, n, NodePoseAt::End, g_end);
     }
     Ok(world(Branch::NothingHeld))
 }
@@ -336,7 +341,7 @@ mod tests {
                 onto: Some("b".into())
             }
         );
-        assert_eq!(c.node, Some(("b".into(), FrameAt::End)));
+        assert_eq!(c.node, Some(("b".into(), NodePoseAt::End)));
         assert_eq!(c.world_from_frame.translation.vector.x, 2.0);
         // 1b: released, a non-spatial relation only: world.
         let c = choose(
@@ -358,7 +363,7 @@ mod tests {
             &snap(&end_nodes, &[("holding", "g", "a")]),
         );
         assert_eq!(c.branch, Branch::Grasped { object: "a".into() });
-        assert_eq!(c.node, Some(("a".into(), FrameAt::Start)));
+        assert_eq!(c.node, Some(("a".into(), NodePoseAt::Start)));
         assert_eq!(c.world_from_frame.translation.vector.x, 1.0);
         // 3a: held throughout, used on c.
         let c = choose(
@@ -372,7 +377,7 @@ mod tests {
                 onto: Some("c".into())
             }
         );
-        assert_eq!(c.node, Some(("c".into(), FrameAt::End)));
+        assert_eq!(c.node, Some(("c".into(), NodePoseAt::End)));
         // 3b: held throughout, nothing new.
         let c = choose(
             &snap(&nodes, &[("holding", "g", "a")]),
@@ -404,13 +409,13 @@ mod tests {
         let nodes = [("g", 0.0), ("a", 0.5), ("b", 1.0), ("c", 3.0), ("c2", 6.0)];
         assert_eq!(
             choose(&start(&nodes), &end(&nodes)).node,
-            Some(("b".into(), FrameAt::End))
+            Some(("b".into(), NodePoseAt::End))
         );
         // a exactly between b and c: tie, the greatest id among the tied (c, not c2 which is far).
         let nodes = [("g", 0.0), ("a", 2.0), ("b", 1.0), ("c", 3.0), ("c2", 6.0)];
         assert_eq!(
             choose(&start(&nodes), &end(&nodes)).node,
-            Some(("c".into(), FrameAt::End))
+            Some(("c".into(), NodePoseAt::End))
         );
     }
 

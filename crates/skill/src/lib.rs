@@ -21,7 +21,7 @@ pub use domain::{
 };
 pub use effects::{effect_sets, ground_skill, EffectSets, GroundSkill};
 pub use error::{Context, Error};
-pub use frame::{choose_frame, Branch, FrameAt, FrameChoice};
+pub use frame::{choose_frame, Branch, FrameChoice, NodePoseAt};
 pub use json::OrderedJson;
 pub use library::{learn_skill, Library, Skill, SkillKind};
 pub use lift::{LiftedAtom, LiftedSkill, Parameter};

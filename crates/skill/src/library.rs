@@ -20,7 +20,7 @@
 
 use crate::effects::ground_skill;
 use crate::error::{Context, Error};
-use crate::frame::{choose_frame, Branch, FrameAt};
+use crate::frame::{choose_frame, Branch, NodePoseAt};
 use crate::json::OrderedJson;
 use crate::lift::{lift, parameters, LiftedAtom, Parameter};
 use crate::segment::Demonstration;
@@ -99,7 +99,7 @@ pub struct FrameRecord {
     /// The parameter whose node is the frame; null = world.
     pub parameter: Option<String>,
     /// When the node's pose was taken (start or end); null for world.
-    pub at: Option<FrameAt>,
+    pub at: Option<NodePoseAt>,
     /// A = wT_frame in the demonstration (identity for world).
     pub world_from_frame: PoseRecord,
 }
@@ -881,7 +881,7 @@ mod tests {
         assert_eq!(place.kind, SkillKind::Place);
         assert_eq!(
             (place.frame.parameter.as_deref(), place.frame.at),
-            (Some("s"), Some(FrameAt::End))
+            (Some("s"), Some(NodePoseAt::End))
         );
         assert_eq!(place.frame.world_from_frame.p, [0.4, 0.1, 0.02]);
         // The waypoint (0.4, 0, 0.2) in spot_b's frame.

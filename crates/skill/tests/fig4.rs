@@ -197,7 +197,7 @@ fn fig4_lifted_action_and_frame() {
     // Frame: z (n7) at the end; the tie between n4 and n7 (equidistant) goes to n7.
     assert_eq!(skill.frame.branch, "released_onto");
     assert_eq!(skill.frame.parameter.as_deref(), Some("z"));
-    assert_eq!(skill.frame.at, Some(skill::FrameAt::End));
+    assert_eq!(skill.frame.at, Some(skill::NodePoseAt::End));
     assert_eq!(skill.frame.world_from_frame.p, [0.5, 0.03, 0.025]);
     // Waypoints re-expressed in z: (0, 0, 0.2), (0, 0, 0.1), (0, 0, 0.1), (0, 0, -0.1).
     let heights: Vec<f64> = skill

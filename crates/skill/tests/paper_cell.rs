@@ -12,7 +12,7 @@ use sensing::noise::CameraNoise;
 use sensing::synth::{paper_cell_header, Script, PAPER_CUBE_SIZE_M};
 use skill::library::Added;
 use skill::{learn_recording, learn_recording_with, learn_skill};
-use skill::{FrameAt, Library, SegmentOptions, Skill, SkillKind};
+use skill::{Library, NodePoseAt, SegmentOptions, Skill, SkillKind};
 
 const SEED: u64 = 7;
 
@@ -91,7 +91,7 @@ fn atoms(atoms: &[skill::LiftedAtom]) -> Vec<String> {
     out
 }
 
-fn check(skill: &Skill, frame: (&str, FrameAt), pre: &[&str], add: &[&str], del: &[&str]) {
+fn check(skill: &Skill, frame: (&str, NodePoseAt), pre: &[&str], add: &[&str], del: &[&str]) {
     let sorted = |v: &[&str]| -> Vec<String> {
         let mut v: Vec<String> = v.iter().map(|s| s.to_string()).collect();
         v.sort();
@@ -139,7 +139,7 @@ fn the_four_actions_of_the_paper_cell() {
     let get = |n: &str| lib.get(n).unwrap_or_else(|| panic!("{n} learned"));
     check(
         get("pick"),
-        ("x", FrameAt::Start),
+        ("x", NodePoseAt::Start),
         &[
             "is_occupying_spot(x,s)",
             "is_gripper_empty(g)",
@@ -150,7 +150,7 @@ fn the_four_actions_of_the_paper_cell() {
     );
     check(
         get("place"),
-        ("s", FrameAt::End),
+        ("s", NodePoseAt::End),
         &[
             "is_holding(g,x)",
             "is_spot_empty(s)",
@@ -161,7 +161,7 @@ fn the_four_actions_of_the_paper_cell() {
     );
     check(
         get("stack"),
-        ("y", FrameAt::End),
+        ("y", NodePoseAt::End),
         &[
             "is_holding(g,x)",
             "is_clear_from_top(y)",
@@ -172,7 +172,7 @@ fn the_four_actions_of_the_paper_cell() {
     );
     check(
         get("unstack"),
-        ("x", FrameAt::Start),
+        ("x", NodePoseAt::Start),
         &[
             "is_stacked_on(x,y)",
             "is_gripper_empty(g)",

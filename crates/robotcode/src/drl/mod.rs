@@ -22,7 +22,7 @@ use geom::Pose;
 
 pub use config::{DrlConfig, GripperWiring, Valve};
 
-use crate::ident::check_identifier;
+use crate::ident::check_emittable_name;
 use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
 use crate::Error;
 use geom::posx_from_pose;
@@ -199,7 +199,7 @@ fn write_skill(out: &mut String, skill: &SkillProgram, transit_height_m: f64) ->
 /// poses and an invalid configuration. The output is deterministic, ASCII, LF line ends.
 pub fn emit_module(skills: &[SkillProgram], config: &DrlConfig) -> Result<String, Error> {
     config.validate()?;
-    crate::ir::validate_skills(skills, check_identifier, posx_literal)?;
+    crate::ir::validate_skills(skills, check_emittable_name, posx_literal)?;
     // Before any literal is formatted: absurd numbers never reach the text.
     let reach = config.reach();
     for skill in skills {

@@ -44,7 +44,7 @@ pub fn read_recording(
         options,
     );
     for item in reader.by_ref() {
-        let sensing::FrameAt { line, frame } = item.or_bad_input()?;
+        let sensing::LocatedFrame { line, frame } = item.or_bad_input()?;
         learner.push(line, &frame).or_bad_input()?;
     }
     let frames = learner.frames();
@@ -149,7 +149,7 @@ fn locate_ids(path: &Path, ids: &[&String]) -> Option<String> {
         return Some("1: spots".to_string());
     }
     for item in reader.by_ref() {
-        let sensing::FrameAt { line, frame } = item.ok()?;
+        let sensing::LocatedFrame { line, frame } = item.ok()?;
         if frame.objects.iter().any(|o| ids.contains(&&o.id)) {
             return Some(format!("{line}: objects"));
         }

@@ -5,7 +5,7 @@ use crate::config::{self, Config};
 use crate::exit::{bad_input, CmdResult, Code, OrBadInput};
 use crate::fsutil::{check_output_file, write_file_atomically};
 use semnet::SemanticNetwork;
-use sensing::{FrameAt, FramePosition, Header, Seek};
+use sensing::{FramePosition, Header, LocatedFrame, Seek};
 use std::path::Path;
 
 /// What `--at` accepts, for help and error messages.
@@ -54,7 +54,7 @@ pub struct NetworkAt {
     pub network: SemanticNetwork,
     /// The selected frame's 0-based index.
     pub index: usize,
-    pub at: FrameAt,
+    pub at: LocatedFrame,
 }
 
 /// Streams `recording` through a fresh semantic network up to the frame `position` selects;
