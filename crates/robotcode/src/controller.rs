@@ -246,3 +246,74 @@ impl Controller for RecordingController {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The texts are what the study and `semskill run` print: they must not drift.
+    #[test]
+    fn controller_errors_read_as_the_controller_reports_them_in_millimetres() {
+        let cases = [
+            (
+                ControllerError::OutOfReach {
+                    world_from_tcp_m: [0.8, 0.5, 0.2],
+                    distance_m: 0.964_365,
+                    model: "doosan-m0609".into(),
+                    reach_m: 0.9,
+                },
+                "movel target (800.0, 500.0, 200.0) mm is out of reach: 964 mm from the base, \
+                 the doosan-m0609 reaches 900 mm",
+            ),
+            (
+                ControllerError::BelowTable {
+                    world_from_tcp_m: [0.45, 0.3, -0.01],
+                    surface_z_m: 0.0,
+                },
+                "movel target (450.0, 300.0, -10.0) mm is below the table surface (z = 0.0 mm)",
+            ),
+            (
+                ControllerError::ProtectiveStop {
+                    world_from_tcp_m: [0.4, 0.0, 0.0255],
+                    hit: vec!["cube_red".into(), "table".into()],
+                },
+                "protective stop at (400.0, 0.0, 25.5) mm: the gripper's fingers hit cube_red, table",
+            ),
+            (
+                ControllerError::NoSuchOutput {
+                    tool: false,
+                    index: 17,
+                    max: 16,
+                },
+                "digital output 17 does not exist: control box outputs are 1…16",
+            ),
+            (
+                ControllerError::InvalidLinearSpeed(0.0),
+                "movel with linear speed 0 m/s: the speed must be positive",
+            ),
+            (
+                ControllerError::InvalidAngularSpeed(f64::NAN),
+                "movel with angular speed NaN rad/s: the speed must be positive",
+            ),
+            (
+                ControllerError::InvalidAcceleration(-1.0),
+                "movel with acceleration -1 m/s²: must be ≥ 0",
+            ),
+            (
+                ControllerError::InvalidWait(-0.5),
+                "wait(-0.5): the time must be ≥ 0 seconds",
+            ),
+            (
+                ControllerError::NonFiniteTarget,
+                "movel target is not a finite pose",
+            ),
+            (
+                ControllerError::Other("link lost".into()),
+                "link lost",
+            ),
+        ];
+        for (error, text) in cases {
+            assert_eq!(error.to_string(), text, "{error:?}");
+        }
+    }
+}
