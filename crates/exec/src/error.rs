@@ -61,8 +61,11 @@ pub enum Error {
     )]
     ConfigContradictsRecord(Vec<crate::robot_config::Difference>),
     /// The simulated robot refused to wait (idle) for `seconds`.
-    #[error("simulator refused wait({seconds}): {message}")]
-    SimulatorWait { seconds: f64, message: String },
+    #[error("simulator refused wait({seconds}): {error}")]
+    SimulatorWait {
+        seconds: f64,
+        error: robotcode::ControllerError,
+    },
     /// Binding one plan step gave no call or several: a bug of the binder.
     #[error("step {step}: binding lost the call")]
     BindingLost { step: usize },

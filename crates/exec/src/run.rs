@@ -241,7 +241,7 @@ pub fn execute_plan(
     let wait = |robot: &mut SimRobot, seconds: f64| -> Result<(), Error> {
         robot
             .wait(seconds)
-            .map_err(|message| Error::SimulatorWait { seconds, message })
+            .map_err(|error| Error::SimulatorWait { seconds, error })
     };
     wait(&mut robot, options.idle_s)?;
     perceive(&mut robot, &mut network);
@@ -303,7 +303,7 @@ pub fn execute_plan(
         let result = robotcode::drl::interp::run(&program, &mut robot);
         match result {
             Ok(_) => {}
-            Err(robotcode::Error::Controller { message, .. }) => {
+            Err(robotcode::Error::Controller { error, .. }) => {
                 // Let the world settle so the final snapshot shows where things ended up.
                 wait(&mut robot, options.settle_s)?;
                 perceive(&mut robot, &mut network);
@@ -314,7 +314,7 @@ pub fn execute_plan(
                     FailureKind::RobotStopped,
                     Vec::new(),
                     side_effects(&before, &after, &add, &delete),
-                    format!("the robot stopped: {message}"),
+                    format!("the robot stopped: {error}"),
                 );
                 break;
             }

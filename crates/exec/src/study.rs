@@ -321,9 +321,9 @@ pub fn perceive_arrangement(
     let mut robot = SimRobot::with_arrangement(cell, arrangement, seed)?;
     robot
         .wait(options.idle_s)
-        .map_err(|message| Error::SimulatorWait {
+        .map_err(|error| Error::SimulatorWait {
             seconds: options.idle_s,
-            message,
+            error,
         })?;
     let frames = robot.take_frames();
     let mut network = SemanticNetwork::new(robot.header(), &options.network);

@@ -12,8 +12,9 @@ pub mod ir;
 pub mod limits;
 pub mod urscript;
 
-pub use controller::{Controller, ControllerEvent, RecordingController};
+pub use controller::{Controller, ControllerError, ControllerEvent, RecordingController};
 pub use drl::interp::RunStats;
 pub use drl::DrlConfig;
 pub use error::{Error, InterpError};
+pub use ident::is_emittable_name;
 pub use ir::{ProgramFrame, ProgramWaypoint, SkillProgram, TaskCall};

@@ -24,7 +24,7 @@ use crate::world::World;
 use crate::Error;
 use geom::Pose;
 use robotcode::drl::Valve;
-use robotcode::Controller;
+use robotcode::{Controller, ControllerError};
 use sensing::synth::motion::interpolate;
 use sensing::{Frame, Header};
 use std::collections::BTreeMap;
@@ -89,10 +89,6 @@ pub struct SimRobot {
     perception: Perception,
     header: Header,
     outputs: BTreeMap<(bool, u8), bool>,
-}
-
-fn mm(v: f64) -> f64 {
-    v * 1000.0
 }
 
 impl SimRobot {
@@ -174,36 +170,29 @@ impl SimRobot {
     }
 
     /// Checks that `world_from_tcp` is reachable: within the reach of the base, above the table.
-    pub fn check_reach(&self, world_from_tcp: &Pose) -> Result<(), String> {
+    pub fn check_reach(&self, world_from_tcp: &Pose) -> Result<(), ControllerError> {
         let c = self.world.cell().config();
         let t = world_from_tcp.translation.vector;
         if !t.iter().all(|v| v.is_finite())
             || !world_from_tcp.rotation.coords.iter().all(|v| v.is_finite())
         {
-            return Err("movel target is not a finite pose".to_string());
+            return Err(ControllerError::NonFiniteTarget);
         }
         let base_from_tcp = c.robot.base.pose().inverse() * world_from_tcp;
         let distance = base_from_tcp.translation.vector.norm();
         if distance > c.robot.reach_m {
-            return Err(format!(
-                "movel target ({:.1}, {:.1}, {:.1}) mm is out of reach: {:.0} mm from the base, \
-                 the {} reaches {:.0} mm",
-                mm(t.x),
-                mm(t.y),
-                mm(t.z),
-                mm(distance),
-                c.robot.model,
-                mm(c.robot.reach_m)
-            ));
+            return Err(ControllerError::OutOfReach {
+                world_from_tcp_m: [t.x, t.y, t.z],
+                distance_m: distance,
+                model: c.robot.model.clone(),
+                reach_m: c.robot.reach_m,
+            });
         }
         if t.z < c.table.surface_z_m {
-            return Err(format!(
-                "movel target ({:.1}, {:.1}, {:.1}) mm is below the table surface (z = {:.1} mm)",
-                mm(t.x),
-                mm(t.y),
-                mm(t.z),
-                mm(c.table.surface_z_m)
-            ));
+            return Err(ControllerError::BelowTable {
+                world_from_tcp_m: [t.x, t.y, t.z],
+                surface_z_m: c.table.surface_z_m,
+            });
         }
         Ok(())
     }
@@ -221,21 +210,17 @@ impl Controller for SimRobot {
         speed_m_per_s: f64,
         angular_speed_rad_per_s: f64,
         accel_m_per_s2: f64,
-    ) -> Result<(), String> {
+    ) -> Result<(), ControllerError> {
         if !(speed_m_per_s.is_finite() && speed_m_per_s > 0.0) {
-            return Err(format!(
-                "movel with linear speed {speed_m_per_s} m/s: the speed must be positive"
-            ));
+            return Err(ControllerError::InvalidLinearSpeed(speed_m_per_s));
         }
         if !(angular_speed_rad_per_s.is_finite() && angular_speed_rad_per_s > 0.0) {
-            return Err(format!(
-                "movel with angular speed {angular_speed_rad_per_s} rad/s: the speed must be positive"
+            return Err(ControllerError::InvalidAngularSpeed(
+                angular_speed_rad_per_s,
             ));
         }
         if !accel_m_per_s2.is_finite() || accel_m_per_s2 < 0.0 {
-            return Err(format!(
-                "movel with acceleration {accel_m_per_s2} m/s²: must be ≥ 0"
-            ));
+            return Err(ControllerError::InvalidAcceleration(accel_m_per_s2));
         }
         self.check_reach(world_from_tcp)?;
         let from = self.world.world_from_tcp();
@@ -266,13 +251,10 @@ impl Controller for SimRobot {
             let hits = self.world.finger_contacts();
             if !hits.is_empty() {
                 let p = pose.translation.vector;
-                return Err(format!(
-                    "protective stop at ({:.1}, {:.1}, {:.1}) mm: the gripper's fingers hit {}",
-                    mm(p.x),
-                    mm(p.y),
-                    mm(p.z),
-                    hits.join(", ")
-                ));
+                return Err(ControllerError::ProtectiveStop {
+                    world_from_tcp_m: [p.x, p.y, p.z],
+                    hit: hits,
+                });
             }
         }
         // The target exactly, whatever the rounding of the profile.
@@ -280,16 +262,16 @@ impl Controller for SimRobot {
         Ok(())
     }
 
-    fn set_digital_output(&mut self, tool: bool, index: u8, on: bool) -> Result<(), String> {
-        let (kind, max) = if tool {
-            ("flange", 6)
-        } else {
-            ("control box", 16)
-        };
+    fn set_digital_output(
+        &mut self,
+        tool: bool,
+        index: u8,
+        on: bool,
+    ) -> Result<(), ControllerError> {
+        // Flange outputs 1…6, control box outputs 1…16.
+        let max = if tool { 6 } else { 16 };
         if index == 0 || index > max {
-            return Err(format!(
-                "digital output {index} does not exist: {kind} outputs are 1…{max}"
-            ));
+            return Err(ControllerError::NoSuchOutput { tool, index, max });
         }
         let before = self.outputs.insert((tool, index), on);
         let wiring = self.world.cell().config().gripper.wiring.clone();
@@ -321,9 +303,9 @@ impl Controller for SimRobot {
         Ok(())
     }
 
-    fn wait(&mut self, seconds: f64) -> Result<(), String> {
+    fn wait(&mut self, seconds: f64) -> Result<(), ControllerError> {
         if !(seconds.is_finite() && seconds >= 0.0) {
-            return Err(format!("wait({seconds}): the time must be ≥ 0 seconds"));
+            return Err(ControllerError::InvalidWait(seconds));
         }
         let steps = (seconds / self.world.time_step_s() - 1e-9).ceil().max(0.0) as u64;
         for _ in 0..steps {
@@ -334,251 +316,4 @@ impl Controller for SimRobot {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use geom::nalgebra::{Translation3, UnitQuaternion, Vector3};
-    use std::f64::consts::PI;
-
-    fn robot() -> SimRobot {
-        SimRobot::new(&Cell::paper().expect("cell"), 7).expect("robot")
-    }
-
-    fn tool_down_at(x: f64, y: f64, z: f64) -> Pose {
-        Pose::from_parts(
-            Translation3::new(x, y, z),
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
-        )
-    }
-
-    #[test]
-    fn out_of_reach_and_below_table_are_errors_and_nothing_moves() {
-        let mut r = robot();
-        let home = r.world_from_tcp();
-        let err = r
-            .move_linear(&tool_down_at(0.8, 0.5, 0.2), 0.1, 1.0, 0.5)
-            .unwrap_err();
-        assert!(err.contains("out of reach"), "{err}");
-        assert!(err.contains("900 mm"), "{err}");
-        let err = r
-            .move_linear(&tool_down_at(0.45, 0.3, -0.01), 0.1, 1.0, 0.5)
-            .unwrap_err();
-        assert!(err.contains("below the table"), "{err}");
-        assert_eq!(r.world_from_tcp(), home);
-        assert!(r.frames().is_empty());
-    }
-
-    #[test]
-    fn zero_speed_is_an_error() {
-        let mut r = robot();
-        let err = r
-            .move_linear(&tool_down_at(0.4, 0.0, 0.2), 0.0, 1.0, 0.5)
-            .unwrap_err();
-        assert!(err.contains("speed"), "{err}");
-    }
-
-    #[test]
-    fn move_takes_the_time_of_its_profile_and_records_frames() {
-        let mut r = robot();
-        let start = r.world_from_tcp();
-        let target = Translation3::new(0.0, 0.0, -0.1) * start;
-        let t0 = r.time_s();
-        r.move_linear(&target, 0.1, 10.0, 1.0).expect("move");
-        let elapsed = r.time_s() - t0;
-        // 0.1 m at 0.1 m/s with 1 m/s² ramps: 1.0 + 0.1 s.
-        assert!((elapsed - 1.1).abs() < 0.01, "{elapsed}");
-        assert_eq!(r.world_from_tcp(), target);
-        let frames = r.take_frames();
-        assert!(
-            (frames.len() as f64 - 1.1 * 30.0).abs() <= 2.0,
-            "{}",
-            frames.len()
-        );
-        assert!(frames.windows(2).all(|w| w[0].t <= w[1].t));
-        // A straight line: every gripper pose lies on the segment.
-        for f in &frames {
-            let p = f.world_from_gripper.translation.vector;
-            assert!(
-                (p.x - start.translation.x).abs() < 1e-9
-                    && (p.y - start.translation.y).abs() < 1e-9
-            );
-        }
-    }
-
-    #[test]
-    fn angular_speed_can_govern() {
-        let mut r = robot();
-        let start = r.world_from_tcp();
-        let turned = Pose::from_parts(
-            start.translation,
-            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 1.0) * start.rotation,
-        );
-        let t0 = r.time_s();
-        r.move_linear(&turned, 1.0, 0.5, 0.0).expect("move");
-        assert!((r.time_s() - t0 - 2.0).abs() < 0.01);
-    }
-
-    #[test]
-    fn gripper_output_picks_and_places_a_cube_seen_by_the_camera() {
-        let mut r = robot();
-        let red = r
-            .world()
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
-        r.move_linear(&tool_down_at(red.x, red.y, 0.15), 0.25, 1.5, 1.0)
-            .expect("approach");
-        r.move_linear(&tool_down_at(red.x, red.y, red.z), 0.1, 1.5, 1.0)
-            .expect("descend");
-        // Another output does nothing to the gripper.
-        r.set_digital_output(true, 2, true).expect("output 2");
-        assert!(!r.gripper_closed());
-        assert!(r.set_digital_output(true, 7, true).is_err());
-        r.set_digital_output(true, 1, true).expect("close");
-        r.wait(0.3).expect("wait");
-        assert!(r.gripper_closed());
-        r.move_linear(&tool_down_at(red.x, red.y, 0.15), 0.1, 1.5, 1.0)
-            .expect("lift");
-        // The held cube is occluded: absent from the frames while lifted.
-        let frames = r.take_frames();
-        let last = frames.last().expect("frames");
-        assert!(last.objects.iter().all(|o| o.id != "cube_red"));
-        assert!(last.gripper_closed);
-        let spot_a = r.header().spots[0].world_from_spot.translation.vector;
-        // Spot a is occupied by the yellow cube: stack on it.
-        r.move_linear(&tool_down_at(spot_a.x, spot_a.y, 0.15), 0.25, 1.5, 1.0)
-            .expect("over");
-        r.move_linear(&tool_down_at(spot_a.x, spot_a.y, 0.077), 0.05, 1.5, 1.0)
-            .expect("down");
-        r.set_digital_output(true, 1, false).expect("open");
-        r.wait(1.0).expect("settle");
-        r.move_linear(&tool_down_at(spot_a.x, spot_a.y, 0.15), 0.1, 1.5, 1.0)
-            .expect("retreat");
-        let arrangement = r.world().arrangement().expect("arrangement");
-        assert_eq!(arrangement.support_of("cube_red"), Some("cube_yellow"));
-        let (header, scene) = r.perceive_scene();
-        assert_eq!(header.spots.len(), 3);
-        assert!(scene.event.is_none());
-        let seen = scene.objects.iter().find(|o| o.id == "cube_red");
-        if let Some(seen) = seen {
-            // Seen through the camera: close to, but not exactly, the truth.
-            let truth = r.world().object_pose("cube_red").expect("red");
-            let d = (seen.world_from_object.translation.vector - truth.translation.vector).norm();
-            assert!(d > 0.0 && d < 0.05, "{d}");
-        }
-    }
-
-    fn run(seed: u64) -> (Vec<Frame>, Vec<(String, String, Pose)>) {
-        let mut r = SimRobot::new(&Cell::paper().expect("cell"), seed).expect("robot");
-        let g = r
-            .world()
-            .object_pose("cube_green")
-            .expect("g")
-            .translation
-            .vector;
-        r.move_linear(&tool_down_at(g.x, g.y, 0.1), 0.25, 1.5, 1.0)
-            .expect("over");
-        r.move_linear(&tool_down_at(g.x, g.y, g.z), 0.1, 1.5, 1.0)
-            .expect("down");
-        r.set_digital_output(true, 1, true).expect("close");
-        r.move_linear(&tool_down_at(g.x, g.y - 0.14, 0.1), 0.25, 1.5, 1.0)
-            .expect("carry");
-        r.move_linear(&tool_down_at(g.x, g.y - 0.145, 0.08), 0.1, 1.5, 1.0)
-            .expect("down");
-        r.set_digital_output(true, 1, false).expect("open");
-        r.wait(1.5).expect("wait");
-        (r.take_frames(), r.world().object_poses())
-    }
-
-    #[test]
-    fn execution_is_deterministic_for_a_seed() {
-        let (frames_a, poses_a) = run(3);
-        let (frames_b, poses_b) = run(3);
-        assert_eq!(frames_a, frames_b);
-        assert_eq!(poses_a, poses_b);
-        // Another seed: another camera noise, the same physics.
-        let (frames_c, poses_c) = run(4);
-        assert_ne!(frames_a, frames_c);
-        assert_eq!(poses_a, poses_c);
-    }
-
-    #[test]
-    fn a_bistable_valve_closes_and_opens_on_pulses_of_its_two_coils() {
-        let text = crate::cell::PAPER_CELL_TOML.replace(
-            "valve = \"monostable\"",
-            "valve = \"bistable\"\nopen_output = 2",
-        );
-        let cell = Cell::from_toml_str(&text, "bistable.toml").expect("cell");
-        let mut r = SimRobot::new(&cell, 1).expect("robot");
-        r.set_digital_output(true, 1, true).expect("close pulse on");
-        assert!(r.gripper_closed());
-        r.set_digital_output(true, 1, false)
-            .expect("close pulse off");
-        assert!(r.gripper_closed(), "a bistable valve holds its state");
-        r.set_digital_output(true, 2, true).expect("open pulse on");
-        assert!(!r.gripper_closed());
-        r.set_digital_output(true, 2, false)
-            .expect("open pulse off");
-        assert!(!r.gripper_closed());
-        // Control box outputs are not wired to the gripper.
-        r.set_digital_output(false, 1, true).expect("box output");
-        assert!(!r.gripper_closed());
-    }
-
-    #[test]
-    fn one_cell_one_camera_the_static_bias_is_shared_by_sessions() {
-        let cell = Cell::paper().expect("cell");
-        let mean_z = |seed: u64| {
-            let mut r = SimRobot::new(&cell, seed).expect("robot");
-            let zs: Vec<f64> = (0..400)
-                .filter_map(|_| {
-                    let (_, frame) = r.perceive_scene();
-                    frame
-                        .objects
-                        .iter()
-                        .find(|o| o.id == "cube_red")
-                        .map(|o| o.world_from_object.translation.z)
-                })
-                .collect();
-            let truth = r
-                .world()
-                .object_pose("cube_red")
-                .expect("red")
-                .translation
-                .z;
-            zs.iter().sum::<f64>() / zs.len() as f64 - truth
-        };
-        let (a, b) = (mean_z(1), mean_z(2));
-        assert!((a - b).abs() < 0.0015, "{a} vs {b}");
-        let camera = &cell.config().camera;
-        let (depth_bias, _) = camera
-            .camera(camera.calibration_seed)
-            .object_bias_m("cube_red");
-        // The overhead camera looks down: a bias along the ray lowers the perceived cube.
-        assert!(
-            (a + depth_bias).abs() < 0.0015,
-            "mean offset {a}, bias {depth_bias}"
-        );
-    }
-
-    #[test]
-    fn descending_onto_a_cube_is_a_protective_stop() {
-        let mut r = robot();
-        let red = r
-            .world()
-            .object_pose("cube_red")
-            .expect("red")
-            .translation
-            .vector;
-        // Offset so that one pad comes down on the cube's top.
-        r.move_linear(&tool_down_at(red.x, red.y + 0.045, 0.15), 0.25, 1.5, 1.0)
-            .expect("over");
-        let err = r
-            .move_linear(&tool_down_at(red.x, red.y + 0.045, red.z), 0.1, 1.5, 1.0)
-            .unwrap_err();
-        assert!(
-            err.contains("protective stop") && err.contains("cube_red"),
-            "{err}"
-        );
-    }
-}
+mod tests;

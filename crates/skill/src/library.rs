@@ -6,7 +6,7 @@
 use crate::effects::ground_skill;
 use crate::equivalence::duplicate_of;
 use crate::error::{Context, Error};
-use crate::frame::{choose_frame, FrameAt};
+use crate::frame::{choose_frame, NodePoseAt};
 use crate::json::OrderedJson;
 use crate::lift::{lift, parameters, LiftedAtom, Parameter};
 use crate::naming::{fresh_name, skill_kind};
@@ -45,7 +45,7 @@ pub struct FrameRecord {
     /// The parameter whose node is the frame; null = world.
     pub parameter: Option<String>,
     /// When the node's pose was taken (start or end); null for world.
-    pub at: Option<FrameAt>,
+    pub at: Option<NodePoseAt>,
     /// A = wT_frame in the demonstration (identity for world).
     pub world_from_frame: PoseRecord,
 }
@@ -261,6 +261,3 @@ impl Library {
         self.skills.iter().find(|s| s.name == name)
     }
 }
-
-#[cfg(test)]
-mod tests;

@@ -12,7 +12,7 @@ use sensing::noise::CameraNoise;
 use sensing::synth::{paper_cell_header, Script, PAPER_CUBE_SIZE_M};
 use skill::library::Added;
 use skill::{learn_frames, learn_skill};
-use skill::{FrameAt, Library, SegmentOptions, Skill, SkillKind};
+use skill::{Library, NodePoseAt, SegmentOptions, Skill, SkillKind};
 
 const SEED: u64 = 7;
 
@@ -90,7 +90,7 @@ fn atoms(atoms: &[skill::LiftedAtom]) -> Vec<String> {
     out
 }
 
-fn check(skill: &Skill, frame: (&str, FrameAt), pre: &[&str], add: &[&str], del: &[&str]) {
+fn check(skill: &Skill, frame: (&str, NodePoseAt), pre: &[&str], add: &[&str], del: &[&str]) {
     let sorted = |v: &[&str]| -> Vec<String> {
         let mut v: Vec<String> = v.iter().map(|s| s.to_string()).collect();
         v.sort();
@@ -138,7 +138,7 @@ fn the_four_actions_of_the_paper_cell() {
     let get = |n: &str| lib.get(n).unwrap_or_else(|| panic!("{n} learned"));
     check(
         get("pick"),
-        ("x", FrameAt::Start),
+        ("x", NodePoseAt::Start),
         &[
             "is_occupying_spot(x,s)",
             "is_gripper_empty(g)",
@@ -149,7 +149,7 @@ fn the_four_actions_of_the_paper_cell() {
     );
     check(
         get("place"),
-        ("s", FrameAt::End),
+        ("s", NodePoseAt::End),
         &[
             "is_holding(g,x)",
             "is_spot_empty(s)",
@@ -160,7 +160,7 @@ fn the_four_actions_of_the_paper_cell() {
     );
     check(
         get("stack"),
-        ("y", FrameAt::End),
+        ("y", NodePoseAt::End),
         &[
             "is_holding(g,x)",
             "is_clear_from_top(y)",
@@ -171,7 +171,7 @@ fn the_four_actions_of_the_paper_cell() {
     );
     check(
         get("unstack"),
-        ("x", FrameAt::Start),
+        ("x", NodePoseAt::Start),
         &[
             "is_stacked_on(x,y)",
             "is_gripper_empty(g)",

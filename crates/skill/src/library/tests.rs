@@ -234,7 +234,7 @@ fn place_and_stack_take_their_frames_at_the_end() {
     assert_eq!(place.kind, SkillKind::Place);
     assert_eq!(
         (place.frame.parameter.as_deref(), place.frame.at),
-        (Some("s"), Some(FrameAt::End))
+        (Some("s"), Some(NodePoseAt::End))
     );
     assert_eq!(place.frame.world_from_frame.p, [0.4, 0.1, 0.02]);
     // The waypoint (0.4, 0, 0.2) in spot_b's frame.
