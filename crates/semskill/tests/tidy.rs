@@ -6,7 +6,8 @@ mod common;
 use std::path::{Path, PathBuf};
 
 /// The crates in data-flow order (ARCHITECTURE.md's code map).
-const ORDER: [&str; 11] = [
+const ORDER: [&str; 12] = [
+    "diag",
     "geom",
     "sensing",
     "semnet",
