@@ -97,7 +97,10 @@ impl std::error::Error for FieldError {}
 /// 1-based line of a byte offset (offsets past the end count as the last line).
 pub fn line_of_offset(text: &str, offset: usize) -> usize {
     let end = offset.min(text.len());
-    1 + text.as_bytes()[..end].iter().filter(|&&b| b == b'\n').count()
+    1 + text.as_bytes()[..end]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
 }
 
 /// A line without its `# comment` and surrounding whitespace. Quoted `#` are kept: a comment
@@ -232,7 +235,10 @@ valve = \"#bistable\"
     #[test]
     fn dotted_keys_and_spaced_headers_are_read() {
         let text = "network.is_stacked_on.dwell_s = 1\n[ drl . gripper ]\noutput = 3\n";
-        assert_eq!(line_of_field(text, "network.is_stacked_on.dwell_s"), Some(1));
+        assert_eq!(
+            line_of_field(text, "network.is_stacked_on.dwell_s"),
+            Some(1)
+        );
         assert_eq!(line_of_field(text, "drl.gripper.output"), Some(3));
     }
 
@@ -241,7 +247,10 @@ valve = \"#bistable\"
         assert_eq!(field_on_line(TEXT, 1), None);
         assert_eq!(field_on_line(TEXT, 2).as_deref(), Some("top"));
         assert_eq!(field_on_line(TEXT, 3).as_deref(), Some("network"));
-        assert_eq!(field_on_line(TEXT, 4).as_deref(), Some("network.hysteresis"));
+        assert_eq!(
+            field_on_line(TEXT, 4).as_deref(),
+            Some("network.hysteresis")
+        );
         assert_eq!(field_on_line(TEXT, 8).as_deref(), Some("drl.gripper.valve"));
         assert_eq!(field_on_line(TEXT, 99), None);
     }
@@ -258,7 +267,10 @@ valve = \"#bistable\"
         let e = FieldError::new("gripper.output", "must be 1..=6").within("drl");
         assert_eq!(e.to_string(), "drl.gripper.output: must be 1..=6");
         let e = e.located("[drl.gripper]\noutput = 9\n", "site.toml");
-        assert_eq!(e.to_string(), "site.toml:2: drl.gripper.output: must be 1..=6");
+        assert_eq!(
+            e.to_string(),
+            "site.toml:2: drl.gripper.output: must be 1..=6"
+        );
         let e = FieldError::new("x", "bad").located("", "empty.toml");
         assert_eq!(e.to_string(), "empty.toml: x: bad");
         let e = FieldError::at_offset("[a\n", "s.toml", Some(2), "unclosed table");

@@ -37,9 +37,9 @@ pub fn recorded(library: &Library) -> Result<Option<DrlConfig>, Error> {
 
 fn config_error(e: robotcode::Error, what: &str) -> Error {
     match e {
-        robotcode::Error::Config { field, message } => Error::RobotConfig {
-            field: format!("drl.{field}"),
-            message: format!("{what} {message}"),
+        robotcode::Error::Config(e) => Error::RobotConfig {
+            message: format!("{what} {}", e.message),
+            field: e.within("drl").field,
         },
         other => Error::RobotConfig {
             field: "drl".to_string(),

@@ -47,8 +47,8 @@ pub struct StudyConfig {
     pub problems_limit: Option<usize>,
     /// Perception and robot code of the runs (and of learning and problems: the same network).
     pub run: RunOptions,
-    /// Predicates of the goal scene kept as goal atoms.
-    pub goal_predicates: Vec<String>,
+    /// How scenes become problems: the goal scene's predicates kept as goal atoms.
+    pub problem: semnet::ProblemConfig,
     /// Planner time limit per run.
     pub plan_time_limit: Duration,
 }
@@ -61,7 +61,7 @@ impl Default for StudyConfig {
             teachers: 8,
             problems_limit: None,
             run: RunOptions::default(),
-            goal_predicates: vec!["is_occupying_spot".to_string(), "is_stacked_on".to_string()],
+            problem: semnet::ProblemConfig::default(),
             plan_time_limit: Duration::from_secs(10),
         }
     }
@@ -561,7 +561,7 @@ pub fn run_study(
             let built = skill::problem_from_scenes(
                 &scenes[i].0,
                 &scenes[j].0,
-                &config.goal_predicates,
+                &config.problem.goal_predicates,
                 &reference,
                 &vocabulary,
                 &format!("problem_{id}"),

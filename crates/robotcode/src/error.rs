@@ -16,14 +16,10 @@ pub enum Error {
         /// Why it is refused.
         reason: String,
     },
-    /// A configuration value is out of range.
-    #[error("configuration: {field}: {message}")]
-    Config {
-        /// Dotted field path, e.g. `gripper.output`.
-        field: String,
-        /// What is wrong and what is allowed.
-        message: String,
-    },
+    /// A configuration value is out of range; the field is dotted within the section
+    /// (`gripper.output`), placed in a file by whoever read it.
+    #[error("configuration: {0}")]
+    Config(diag::FieldError),
     /// A skill cannot be emitted (bad frame index, non-finite pose, duplicate name...).
     #[error("skill `{skill}`: {message}")]
     Skill {

@@ -65,10 +65,7 @@ impl Default for UrConfig {
 }
 
 fn config_error(field: &str, message: String) -> Error {
-    Error::Config {
-        field: field.to_string(),
-        message,
-    }
+    Error::Config(diag::FieldError::new(field, message))
 }
 
 impl UrConfig {

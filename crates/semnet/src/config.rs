@@ -4,15 +4,101 @@
 //! true when its measures pass the *enter* thresholds continuously for `dwell_s` seconds and
 //! false when any measure passes its *leave* threshold for `dwell_s`. Enter thresholds are the
 //! strict ones, leave thresholds the loose ones, so that the band between them absorbs noise.
-//! The defaults (`config/default.toml`, documented value by value there and in
-//! `docs/configuration.md`) are sized for the paper's cell seen by an overhead ArUco camera at 1 m
+//! The defaults (`config/default.toml`, the `[network]` section of `semskill config`, documented
+//! value by value there and in `docs/configuration.md`) are the only copy of the values: serde
+//! fills a key a file leaves out from that embedded file, parsed once. They are sized for the paper's cell seen by an overhead ArUco camera at 1 m
 //! (docs/robot-conventions.md §8: σ ≈ 5 mm per frame along the ray ≈ world z, 0.3 mm across it, static
 //! bias up to ±10 mm along the ray and ±1 mm across it per object).
 
 use crate::Error;
+use diag::{Defaults, FieldError};
 
-/// The embedded default configuration for the paper's cell.
+/// The `[network]` section of the configuration file with its defaults for the paper's cell
+/// (embedded; `semskill config` prints it).
 pub const DEFAULT_TOML: &str = include_str!("../config/default.toml");
+
+/// The `[problem]` section with its defaults (embedded; `semskill config` prints it).
+pub const PROBLEM_TOML: &str = include_str!("../config/problem.toml");
+
+/// The `[plausibility]` section with its defaults (embedded; `semskill config` prints it).
+pub const PLAUSIBILITY_TOML: &str = include_str!("../config/plausibility.toml");
+
+/// A configuration text holding the tables of these sections, as the configuration file does.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sections {
+    network: Option<NetworkConfig>,
+    problem: Option<ProblemConfig>,
+    plausibility: Option<crate::PlausibilityConfig>,
+}
+
+/// Parses an embedded section file; a bad one is a broken build (the tests below parse each).
+fn embedded(text: &str, name: &str) -> Sections {
+    toml::from_str(text).unwrap_or_else(|e| panic!("the embedded {name} does not parse: {e}"))
+}
+
+static NETWORK: Defaults<NetworkConfig> = Defaults::new("semnet/config/default.toml", || {
+    embedded(DEFAULT_TOML, "semnet/config/default.toml")
+        .network
+        .expect("semnet/config/default.toml holds [network]")
+});
+
+static PROBLEM: Defaults<ProblemConfig> = Defaults::new("semnet/config/problem.toml", || {
+    embedded(PROBLEM_TOML, "semnet/config/problem.toml")
+        .problem
+        .expect("semnet/config/problem.toml holds [problem]")
+});
+
+static PLAUSIBILITY: Defaults<crate::PlausibilityConfig> =
+    Defaults::new("semnet/config/plausibility.toml", || {
+        embedded(PLAUSIBILITY_TOML, "semnet/config/plausibility.toml")
+            .plausibility
+            .expect("semnet/config/plausibility.toml holds [plausibility]")
+    });
+
+/// The embedded `[plausibility]` defaults (for `PlausibilityConfig`'s serde defaults).
+pub(crate) fn plausibility_defaults(field: &str) -> &'static crate::PlausibilityConfig {
+    PLAUSIBILITY.get(field)
+}
+
+/// One serde default function per key: the value of the embedded file, asked for only when a
+/// file leaves the key out.
+macro_rules! defaults_from {
+    ($cell:ident: $($name:ident: $ty:ty = $($path:ident).+;)*) => {
+        $(
+            pub(super) fn $name() -> $ty {
+                $cell.get(stringify!($($path).+)).$($path).+.clone()
+            }
+        )*
+    };
+}
+
+mod default {
+    use super::{NETWORK, PROBLEM};
+    defaults_from! { NETWORK:
+        hysteresis: bool = hysteresis;
+        filter_window: usize = filter.window;
+        filter_reset_jump_m: f64 = filter.reset_jump_m;
+        filter_upright_prior: bool = filter.upright_prior;
+        filter_support_prior: bool = filter.support_prior;
+        occupying_height_enter_m: f64 = is_occupying_spot.height_enter_m;
+        occupying_height_leave_m: f64 = is_occupying_spot.height_leave_m;
+        occupying_inside_enter_m: f64 = is_occupying_spot.inside_enter_m;
+        occupying_inside_leave_m: f64 = is_occupying_spot.inside_leave_m;
+        occupying_dwell_s: f64 = is_occupying_spot.dwell_s;
+        stacked_height_enter_m: f64 = is_stacked_on.height_enter_m;
+        stacked_height_leave_m: f64 = is_stacked_on.height_leave_m;
+        stacked_overlap_enter_m: f64 = is_stacked_on.overlap_enter_m;
+        stacked_overlap_leave_m: f64 = is_stacked_on.overlap_leave_m;
+        stacked_dwell_s: f64 = is_stacked_on.dwell_s;
+        holding_grasp_enter_m: f64 = is_holding.grasp_enter_m;
+        holding_grasp_leave_m: f64 = is_holding.grasp_leave_m;
+        holding_dwell_s: f64 = is_holding.dwell_s;
+    }
+    defaults_from! { PROBLEM:
+        goal_predicates: Vec<String> = goal_predicates;
+    }
+}
 
 /// Largest accepted distance threshold, metres. A tabletop relation beyond a metre is a typo, and
 /// bounding the thresholds bounds the cells of the spatial index.
@@ -26,34 +112,42 @@ pub const MAX_FILTER_WINDOW: usize = 64;
 
 /// The whole configuration of the semantic network's update function.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields, default = "NetworkConfig::builtin")]
+#[serde(deny_unknown_fields)]
 pub struct NetworkConfig {
     /// `true`: every geometric predicate is a hysteresis automaton (enter/leave thresholds and
     /// dwell). `false`: plain thresholds at the midpoint of each enter/leave pair and no dwell,
     /// which chatters under noise; it exists to show what hysteresis buys.
+    #[serde(default = "default::hysteresis")]
     pub hysteresis: bool,
     /// Light temporal filtering of perceived object poses.
+    #[serde(default)]
     pub filter: FilterConfig,
+    #[serde(default)]
     pub is_occupying_spot: OccupyingSpotConfig,
+    #[serde(default)]
     pub is_stacked_on: StackedOnConfig,
+    #[serde(default)]
     pub is_holding: HoldingConfig,
 }
 
 /// How perceived object poses are filtered over frames.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields, default = "FilterConfig::builtin")]
+#[serde(deny_unknown_fields)]
 pub struct FilterConfig {
     /// Number of most recent observations averaged per object (1 = no filtering). The position
     /// is their mean, the rotation their medoid (the sample closest to all others, which rejects
     /// the ambiguity flips of single markers).
+    #[serde(default = "default::filter_window")]
     pub window: usize,
     /// An observation farther than this from the filtered position (metres) restarts the
     /// window: the object was moved (by hand), so old observations are dropped at once.
+    #[serde(default = "default::filter_reset_jump_m")]
     pub reset_jump_m: f64,
     /// Snap the rotation of free (not held) objects so that their most vertical axis is exactly
     /// vertical: objects at rest lie flat on the table or on each other, and roll and pitch are
     /// the worst-measured part of a marker pose (§8: "roll/pitch should come from the table
     /// prior").
+    #[serde(default = "default::filter_upright_prior")]
     pub upright_prior: bool,
     /// Report free objects that rest on a spot or on another object (as the network's own
     /// `is_occupying_spot` / `is_stacked_on` say) at the height their support implies, from the
@@ -61,111 +155,142 @@ pub struct FilterConfig {
     /// worst-measured part of its pose, and it would otherwise differ between the cube a skill
     /// was taught with and the cube it is applied to. Only the poses in snapshots change; the
     /// predicates are computed from the measurements.
+    #[serde(default = "default::filter_support_prior")]
     pub support_prior: bool,
 }
 
 /// `is_occupying_spot(o, s)`: o rests directly on the table inside the footprint of spot s.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields, default = "OccupyingSpotConfig::builtin")]
+#[serde(deny_unknown_fields)]
 pub struct OccupyingSpotConfig {
     /// Enter when |bottom of o − spot surface| ≤ this, metres.
+    #[serde(default = "default::occupying_height_enter_m")]
     pub height_enter_m: f64,
     /// Leave when |bottom of o − spot surface| > this, metres.
+    #[serde(default = "default::occupying_height_leave_m")]
     pub height_leave_m: f64,
     /// Enter when the centre of o lies at least this far inside the footprint, metres
     /// (negative: outside allowed).
+    #[serde(default = "default::occupying_inside_enter_m")]
     pub inside_enter_m: f64,
     /// Leave when the centre of o lies less than this far inside the footprint, metres.
+    #[serde(default = "default::occupying_inside_leave_m")]
     pub inside_leave_m: f64,
     /// Seconds a threshold must stay passed before the predicate changes.
+    #[serde(default = "default::occupying_dwell_s")]
     pub dwell_s: f64,
 }
 
 /// `is_stacked_on(a, b)`: a rests directly on top of b.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields, default = "StackedOnConfig::builtin")]
+#[serde(deny_unknown_fields)]
 pub struct StackedOnConfig {
     /// Enter when |bottom of a − top of b| ≤ this, metres.
+    #[serde(default = "default::stacked_height_enter_m")]
     pub height_enter_m: f64,
     /// Leave when |bottom of a − top of b| > this, metres.
+    #[serde(default = "default::stacked_height_leave_m")]
     pub height_leave_m: f64,
     /// Enter when the footprints of a and b overlap by at least this along both of b's axes,
     /// metres.
+    #[serde(default = "default::stacked_overlap_enter_m")]
     pub overlap_enter_m: f64,
     /// Leave when the overlap falls below this, metres.
+    #[serde(default = "default::stacked_overlap_leave_m")]
     pub overlap_leave_m: f64,
     /// Seconds a threshold must stay passed before the predicate changes.
+    #[serde(default = "default::stacked_dwell_s")]
     pub dwell_s: f64,
 }
 
 /// `is_holding(g, o)`: the gripper is closed on o, between its fingers.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields, default = "HoldingConfig::builtin")]
+#[serde(deny_unknown_fields)]
 pub struct HoldingConfig {
     /// Enter when the gripper is closed and the tool centre point lies within o's bounding box
     /// grown by this, metres.
+    #[serde(default = "default::holding_grasp_enter_m")]
     pub grasp_enter_m: f64,
     /// Leave when the gripper is open or the tool centre point lies farther than this outside
     /// o's bounding box, metres.
+    #[serde(default = "default::holding_grasp_leave_m")]
     pub grasp_leave_m: f64,
     /// Seconds a threshold must stay passed before the predicate changes.
+    #[serde(default = "default::holding_dwell_s")]
     pub dwell_s: f64,
 }
 
 impl Default for NetworkConfig {
-    /// The embedded `config/default.toml` (a test checks it parses and equals [`Self::builtin`]).
+    /// The embedded `config/default.toml`.
     fn default() -> Self {
-        NetworkConfig::from_toml_str(DEFAULT_TOML, "default.toml")
-            .unwrap_or_else(|_| NetworkConfig::builtin())
+        NETWORK.get("network").clone()
+    }
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        NETWORK.get("filter").filter.clone()
+    }
+}
+
+impl Default for OccupyingSpotConfig {
+    fn default() -> Self {
+        NETWORK.get("is_occupying_spot").is_occupying_spot.clone()
+    }
+}
+
+impl Default for StackedOnConfig {
+    fn default() -> Self {
+        NETWORK.get("is_stacked_on").is_stacked_on.clone()
+    }
+}
+
+impl Default for HoldingConfig {
+    fn default() -> Self {
+        NETWORK.get("is_holding").is_holding.clone()
     }
 }
 
 impl NetworkConfig {
-    /// The defaults as Rust values; they fill in whatever a TOML file leaves out.
+    /// The defaults (the embedded `config/default.toml`, as [`Default`] gives them).
     pub fn builtin() -> Self {
-        NetworkConfig {
-            hysteresis: true,
-            filter: FilterConfig::builtin(),
-            is_occupying_spot: OccupyingSpotConfig::builtin(),
-            is_stacked_on: StackedOnConfig::builtin(),
-            is_holding: HoldingConfig::builtin(),
-        }
+        NetworkConfig::default()
     }
 
-    /// Parses and validates a configuration; missing fields take the defaults.
-    /// `source_name` (usually the file name) prefixes every error message.
+    /// Parses and validates a text holding a `[network]` section (as the configuration file
+    /// does; other sections are refused); missing fields take the defaults. `source_name`
+    /// (usually the file name) prefixes every error message; fields are named from the top,
+    /// `network.is_stacked_on.dwell_s`.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self, Error> {
-        let config: NetworkConfig = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|span| line_of_offset(text, span.start));
-            let field = line
-                .and_then(|l| field_on_line(text, l))
-                .unwrap_or_default();
-            Error::Config {
-                source_name: source_name.to_string(),
-                line,
-                field,
-                message: e.message().trim().to_string(),
-            }
+        #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct File {
+            #[serde(default)]
+            network: NetworkConfig,
+        }
+        let file: File = toml::from_str(text).map_err(|e| {
+            FieldError::at_offset(
+                text,
+                source_name,
+                e.span().map(|s| s.start),
+                e.message().trim(),
+            )
         })?;
-        config.validate().map_err(|(table, key, message)| {
-            let field = if table.is_empty() {
-                key.to_string()
-            } else {
-                format!("{table}.{key}")
-            };
-            Error::Config {
-                source_name: source_name.to_string(),
-                line: find_key_line(text, table, key),
-                field,
-                message,
-            }
-        })?;
-        Ok(config)
+        file.network
+            .validate()
+            .map_err(|e| e.within("network").located(text, source_name))?;
+        Ok(file.network)
     }
 
     /// Checks that every threshold is finite, in range, and that each leave threshold is looser
-    /// than its enter threshold. Returns (table, key, message) of the first problem.
-    pub fn validate(&self) -> Result<(), (&'static str, &'static str, String)> {
+    /// than its enter threshold. The first problem names its field within the section
+    /// (`is_stacked_on.dwell_s`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        self.check()
+            .map_err(|(table, key, message)| FieldError::new(format!("{table}.{key}"), message))
+    }
+
+    fn check(&self) -> Check {
         let f = &self.filter;
         if f.window == 0 || f.window > MAX_FILTER_WINDOW {
             return Err((
@@ -242,47 +367,37 @@ impl NetworkConfig {
     }
 }
 
-impl FilterConfig {
-    pub fn builtin() -> Self {
-        FilterConfig {
-            window: 8,
-            reset_jump_m: 0.03,
-            upright_prior: true,
-            support_prior: true,
-        }
+/// `[problem]`: which triplets of the goal scene become the goal of a planning problem.
+#[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemConfig {
+    /// Predicates of the goal scene kept as goal atoms (the spatial ones by default).
+    #[serde(default = "default::goal_predicates")]
+    pub goal_predicates: Vec<String>,
+}
+
+impl Default for ProblemConfig {
+    /// The embedded `config/problem.toml`.
+    fn default() -> Self {
+        PROBLEM.get("problem").clone()
     }
 }
 
-impl OccupyingSpotConfig {
-    pub fn builtin() -> Self {
-        OccupyingSpotConfig {
-            height_enter_m: 0.020,
-            height_leave_m: 0.035,
-            inside_enter_m: 0.0,
-            inside_leave_m: -0.010,
-            dwell_s: 0.1,
-        }
-    }
-}
-
-impl StackedOnConfig {
-    pub fn builtin() -> Self {
-        StackedOnConfig {
-            height_enter_m: 0.020,
-            height_leave_m: 0.035,
-            overlap_enter_m: 0.010,
-            overlap_leave_m: 0.005,
-            dwell_s: 0.1,
-        }
-    }
-}
-
-impl HoldingConfig {
-    pub fn builtin() -> Self {
-        HoldingConfig {
-            grasp_enter_m: 0.010,
-            grasp_leave_m: 0.030,
-            dwell_s: 0.0,
+impl ProblemConfig {
+    /// Every goal predicate must be one of the vocabulary's (Table 3); the field is named
+    /// within the section (`goal_predicates`).
+    pub fn validate(&self) -> Result<(), FieldError> {
+        let vocabulary = crate::Vocabulary::table3();
+        match self
+            .goal_predicates
+            .iter()
+            .find(|p| vocabulary.get(p).is_none())
+        {
+            Some(unknown) => Err(FieldError::new(
+                "goal_predicates",
+                format!("`{unknown}` is not a predicate of the vocabulary"),
+            )),
+            None => Ok(()),
         }
     }
 }
@@ -362,92 +477,70 @@ fn looser_below(
     Ok(())
 }
 
-/// 1-based line of a byte offset.
-fn line_of_offset(text: &str, offset: usize) -> usize {
-    let end = offset.min(text.len());
-    text.as_bytes()[..end]
-        .iter()
-        .filter(|b| **b == b'\n')
-        .count()
-        + 1
-}
-
-/// Strips a trailing `# comment` (thresholds files hold no strings with `#`) and whitespace.
-fn strip_comment(line: &str) -> &str {
-    line.split('#').next().unwrap_or("").trim()
-}
-
-/// `[table]` → `table` for a table header line.
-fn table_header(line: &str) -> Option<&str> {
-    let line = strip_comment(line);
-    line.strip_prefix('[')
-        .and_then(|rest| rest.strip_suffix(']'))
-        .map(str::trim)
-}
-
-/// The dotted field named on a line (table of the enclosing header + key), if the line is a
-/// key/value pair or a table header.
-fn field_on_line(text: &str, line_number: usize) -> Option<String> {
-    let mut table = String::new();
-    for (index, line) in text.lines().enumerate() {
-        if let Some(name) = table_header(line) {
-            table = name.to_string();
-        }
-        if index + 1 == line_number {
-            if table_header(line).is_some() {
-                return Some(table);
-            }
-            let key = strip_comment(line).split('=').next()?.trim();
-            if key.is_empty() {
-                return (!table.is_empty()).then_some(table);
-            }
-            return Some(if table.is_empty() {
-                key.to_string()
-            } else {
-                format!("{table}.{key}")
-            });
-        }
-    }
-    None
-}
-
-/// The line where `key` is set inside `[table]` (or as `table.key` at top level).
-fn find_key_line(text: &str, table: &str, key: &str) -> Option<usize> {
-    let dotted = format!("{table}.{key}");
-    let mut current = String::new();
-    for (index, line) in text.lines().enumerate() {
-        if let Some(name) = table_header(line) {
-            current = name.to_string();
-            continue;
-        }
-        let Some(lhs) = strip_comment(line).split('=').next() else {
-            continue;
-        };
-        let lhs = lhs.trim();
-        let in_table = current == table && lhs == key;
-        let top_level_dotted = current.is_empty() && lhs == dotted;
-        if in_table || top_level_dotted {
-            return Some(index + 1);
-        }
-    }
-    None
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn field_error(err: Error) -> FieldError {
+        let Error::Config(e) = err;
+        e
+    }
+
     #[test]
-    fn embedded_defaults_parse_and_equal_the_builtin_values() {
-        let parsed = NetworkConfig::from_toml_str(DEFAULT_TOML, "default.toml")
-            .expect("embedded default.toml must parse");
-        assert_eq!(parsed, NetworkConfig::builtin());
-        assert_eq!(NetworkConfig::default(), NetworkConfig::builtin());
+    fn defaults_are_the_embedded_files_every_key_set() {
+        // Each section file sets every key: its table equals the serialised defaults, so no
+        // serde default was needed to read it (a left-out key would panic naming it).
+        for (text, table, value) in [
+            (
+                DEFAULT_TOML,
+                "network",
+                toml::Value::try_from(NetworkConfig::default()).unwrap(),
+            ),
+            (
+                PROBLEM_TOML,
+                "problem",
+                toml::Value::try_from(ProblemConfig::default()).unwrap(),
+            ),
+            (
+                PLAUSIBILITY_TOML,
+                "plausibility",
+                toml::Value::try_from(crate::PlausibilityConfig::default()).unwrap(),
+            ),
+        ] {
+            let file: toml::Table = toml::from_str(text).unwrap();
+            assert_eq!(file.keys().collect::<Vec<_>>(), [table], "{table}");
+            assert_eq!(file[table], value, "{table}");
+        }
+        NetworkConfig::default().validate().unwrap();
+        ProblemConfig::default().validate().unwrap();
+        crate::PlausibilityConfig::default().validate().unwrap();
+        assert_eq!(NetworkConfig::builtin(), NetworkConfig::default());
+        assert_eq!(
+            NetworkConfig::from_toml_str(DEFAULT_TOML, "default.toml"),
+            Ok(NetworkConfig::default())
+        );
+    }
+
+    #[test]
+    fn the_defaults_are_the_papers_cell() {
+        let c = NetworkConfig::default();
+        assert!(c.hysteresis);
+        assert_eq!(c.filter.window, 8);
+        assert_eq!(c.is_stacked_on.height_enter_m, 0.020);
+        assert_eq!(c.is_holding.dwell_s, 0.0);
+        assert_eq!(
+            ProblemConfig::default().goal_predicates,
+            ["is_occupying_spot", "is_stacked_on"]
+        );
+        assert_eq!(
+            crate::PlausibilityConfig::default().height_tolerance_m,
+            0.040
+        );
     }
 
     #[test]
     fn every_default_leave_threshold_is_looser_than_its_enter_threshold() {
-        let c = NetworkConfig::builtin();
+        let c = NetworkConfig::default();
         assert!(c.is_occupying_spot.height_leave_m > c.is_occupying_spot.height_enter_m);
         assert!(c.is_occupying_spot.inside_leave_m < c.is_occupying_spot.inside_enter_m);
         assert!(c.is_stacked_on.height_leave_m > c.is_stacked_on.height_enter_m);
@@ -457,125 +550,119 @@ mod tests {
 
     #[test]
     fn missing_fields_take_the_defaults() {
-        let text = "hysteresis = false\n[is_stacked_on]\ndwell_s = 0.5\n";
+        let text = "[network]\nhysteresis = false\n[network.is_stacked_on]\ndwell_s = 0.5\n";
         let c = NetworkConfig::from_toml_str(text, "x.toml").expect("valid");
         assert!(!c.hysteresis);
         assert_eq!(c.is_stacked_on.dwell_s, 0.5);
         assert_eq!(
             c.is_stacked_on.height_enter_m,
-            StackedOnConfig::builtin().height_enter_m
+            StackedOnConfig::default().height_enter_m
         );
-        assert_eq!(c.is_holding, HoldingConfig::builtin());
+        assert_eq!(c.is_holding, HoldingConfig::default());
         assert_eq!(
             NetworkConfig::from_toml_str("", "empty.toml"),
-            Ok(NetworkConfig::builtin())
+            Ok(NetworkConfig::default())
         );
     }
 
     #[test]
     fn unknown_field_is_reported_with_source_line_and_field() {
-        let text = "hysteresis = true\n\n[is_stacked_on]\ndwell_s = 0.1\nheight_entre_m = 0.02\n";
+        let text = "[network]\nhysteresis = true\n\n[network.is_stacked_on]\ndwell_s = 0.1\nheight_entre_m = 0.02\n";
         let err = NetworkConfig::from_toml_str(text, "cell.toml").expect_err("unknown field");
-        let Error::Config {
-            source_name,
-            line,
-            field,
-            message,
-        } = &err;
-        assert_eq!(source_name, "cell.toml");
-        assert_eq!(*line, Some(5));
-        assert_eq!(field, "is_stacked_on.height_entre_m");
-        assert!(message.contains("height_entre_m"), "{message}");
         assert!(err
             .to_string()
-            .starts_with("cell.toml:5: is_stacked_on.height_entre_m: "));
+            .starts_with("cell.toml:6: network.is_stacked_on.height_entre_m: "));
+        let e = field_error(err);
+        assert_eq!(e.source.as_deref(), Some("cell.toml"));
+        assert_eq!(e.line, Some(6));
+        assert_eq!(e.field, "network.is_stacked_on.height_entre_m");
+        assert!(e.message.contains("height_entre_m"), "{}", e.message);
     }
 
     #[test]
-    fn wrong_type_is_reported_with_its_line() {
-        let text = "[is_holding]\ngrasp_enter_m = \"ten\"\n";
-        let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("mistyped");
-        let Error::Config { line, field, .. } = &err;
-        assert_eq!(*line, Some(2));
-        assert_eq!(field, "is_holding.grasp_enter_m");
-    }
-
-    #[test]
-    fn syntax_error_is_reported_with_its_line() {
-        let text = "hysteresis = true\n[is_holding\n";
-        let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("bad syntax");
-        let Error::Config { line, .. } = &err;
-        assert_eq!(*line, Some(2));
+    fn wrong_type_and_bad_syntax_are_reported_with_their_line() {
+        let text = "[network.is_holding]\ngrasp_enter_m = \"ten\"\n";
+        let e = field_error(NetworkConfig::from_toml_str(text, "c.toml").expect_err("mistyped"));
+        assert_eq!(e.line, Some(2));
+        assert_eq!(e.field, "network.is_holding.grasp_enter_m");
+        let text = "[network]\nhysteresis = true\n[network.is_holding\n";
+        let e = field_error(NetworkConfig::from_toml_str(text, "c.toml").expect_err("syntax"));
+        assert_eq!(e.line, Some(3));
     }
 
     #[test]
     fn leave_stricter_than_enter_is_rejected_naming_the_field() {
-        let text = "[is_occupying_spot]\n# comment\nheight_enter_m = 0.03\nheight_leave_m = 0.02\n";
-        let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted band");
-        let Error::Config {
-            line,
-            field,
-            message,
-            ..
-        } = &err;
-        assert_eq!(*line, Some(4));
-        assert_eq!(field, "is_occupying_spot.height_leave_m");
-        assert!(message.contains("looser"), "{message}");
+        let text = "[network.is_occupying_spot]\n# comment\nheight_enter_m = 0.03\nheight_leave_m = 0.02\n";
+        let e = field_error(NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted"));
+        assert_eq!(e.line, Some(4));
+        assert_eq!(e.field, "network.is_occupying_spot.height_leave_m");
+        assert!(e.message.contains("looser"), "{}", e.message);
 
-        let text = "[is_stacked_on]\noverlap_leave_m = 0.02\n";
-        let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted band");
-        let Error::Config { line, field, .. } = &err;
+        let text = "[network.is_stacked_on]\noverlap_leave_m = 0.02\n";
+        let e = field_error(NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted"));
         assert_eq!(
-            (*line, field.as_str()),
-            (Some(2), "is_stacked_on.overlap_leave_m")
+            (e.line, e.field.as_str()),
+            (Some(2), "network.is_stacked_on.overlap_leave_m")
         );
     }
 
     #[test]
     fn out_of_range_values_are_rejected() {
         for (text, field) in [
-            ("[filter]\nwindow = 0\n", "filter.window"),
-            ("[filter]\nwindow = 1000\n", "filter.window"),
-            ("[filter]\nreset_jump_m = 0.0\n", "filter.reset_jump_m"),
-            ("[is_holding]\ndwell_s = -1.0\n", "is_holding.dwell_s"),
+            ("[network.filter]\nwindow = 0\n", "filter.window"),
+            ("[network.filter]\nwindow = 1000\n", "filter.window"),
             (
-                "[is_holding]\ngrasp_leave_m = 1e9\n",
+                "[network.filter]\nreset_jump_m = 0.0\n",
+                "filter.reset_jump_m",
+            ),
+            (
+                "[network.is_holding]\ndwell_s = -1.0\n",
+                "is_holding.dwell_s",
+            ),
+            (
+                "[network.is_holding]\ngrasp_leave_m = 1e9\n",
                 "is_holding.grasp_leave_m",
             ),
             (
-                "[is_holding]\ngrasp_leave_m = nan\n",
+                "[network.is_holding]\ngrasp_leave_m = nan\n",
                 "is_holding.grasp_leave_m",
             ),
             (
-                "is_stacked_on.height_enter_m = -0.01\n",
+                "[network]\nis_stacked_on.height_enter_m = -0.01\n",
                 "is_stacked_on.height_enter_m",
             ),
         ] {
             let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err(text);
-            let Error::Config {
-                line, field: got, ..
-            } = &err;
-            assert_eq!(got, field, "{text}");
-            assert!(line.is_some(), "{text}: {err}");
+            let e = field_error(err);
+            assert_eq!(e.field, format!("network.{field}"), "{text}");
+            assert_eq!(e.line, Some(2), "{text}: {e}");
         }
     }
 
     #[test]
-    fn validation_error_points_at_the_line_in_the_text_or_none() {
+    fn a_validated_field_left_out_points_at_its_table() {
         // Shrinking the leave threshold below the default enter threshold: the enter value is
         // not in the text, the leave value is, so the error points at the leave line.
-        let text = "[is_holding]\ngrasp_leave_m = 0.001\n";
+        let text = "[network.is_holding]\ngrasp_leave_m = 0.001\n";
         let err = NetworkConfig::from_toml_str(text, "c.toml").expect_err("inverted band");
         assert_eq!(err.to_string().split(':').nth(1), Some("2"));
-        // A field validated against a value absent from the text reports no line.
-        assert_eq!(find_key_line("", "is_holding", "grasp_leave_m"), None);
     }
 
     #[test]
-    fn serialized_builtin_round_trips_through_serde() {
+    fn an_unknown_goal_predicate_is_named() {
+        let config = ProblemConfig {
+            goal_predicates: vec!["is_stacked_on".to_string(), "nope".to_string()],
+        };
+        let e = config.validate().unwrap_err();
+        assert_eq!(e.field, "goal_predicates");
+        assert!(e.message.contains("`nope`"), "{e}");
+    }
+
+    #[test]
+    fn serialized_defaults_round_trip_through_serde() {
         // toml is built with parsing only; round-trip through serde's value model instead.
-        let value = toml::Value::try_from(NetworkConfig::builtin()).expect("serializable");
+        let value = toml::Value::try_from(NetworkConfig::default()).expect("serializable");
         let back: NetworkConfig = value.try_into().expect("deserializable");
-        assert_eq!(back, NetworkConfig::builtin());
+        assert_eq!(back, NetworkConfig::default());
     }
 }

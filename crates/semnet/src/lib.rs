@@ -13,7 +13,7 @@ pub mod svg;
 pub mod triplet;
 pub mod vocab;
 
-pub use config::NetworkConfig;
+pub use config::{NetworkConfig, ProblemConfig};
 pub use dot::to_dot;
 pub use error::Error;
 pub use network::SemanticNetwork;

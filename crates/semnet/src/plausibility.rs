@@ -18,43 +18,54 @@ fn nalgebra_point(x: f64, y: f64, z: f64) -> geom::nalgebra::Point3<f64> {
 
 /// `[plausibility]`: tolerances of the scene checks.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct PlausibilityConfig {
     /// Height of the table surface in the world frame, metres (recordings put the origin on
     /// it). Default 0.
+    #[serde(default = "default_table_z_m")]
     pub table_z_m: f64,
     /// How far an object's bottom may be from the surface it rests on (table, spot, or the top
     /// of the object below), metres. One frame of an overhead ArUco camera at 1 m carries up
     /// to ±10 mm of static depth bias per object and σ ≈ 5 mm of noise along the ray, so a
     /// stacked pair differs by up to ±20 mm of bias plus σ ≈ 7 mm: 40 mm is the bias and 3σ,
     /// still below the 50 mm of a cube left hovering one level up. Default 0.040.
+    #[serde(default = "default_height_tolerance_m")]
     pub height_tolerance_m: f64,
     /// How far across the camera ray a position may be off, metres: an object counts as over
     /// a support whose footprint, grown by this, holds its centre, and two objects overlap only
     /// when their centres are closer than their footprints allow by more than this. Lateral
     /// noise is 0.3 mm (bias ±1 mm), but a depth error along a slanted ray moves the centre
     /// sideways too (≈ 4 mm for 25 mm at 0.15 m off-axis). Default 0.010.
+    #[serde(default = "default_lateral_tolerance_m")]
     pub lateral_tolerance_m: f64,
 }
 
 impl Default for PlausibilityConfig {
+    /// The embedded `config/plausibility.toml` (the `[plausibility]` section).
     fn default() -> Self {
-        PlausibilityConfig {
-            table_z_m: 0.0,
-            height_tolerance_m: 0.040,
-            lateral_tolerance_m: 0.010,
-        }
+        crate::config::plausibility_defaults("plausibility").clone()
     }
+}
+
+// Serde's defaults for a key a file leaves out: the embedded file's value.
+fn default_table_z_m() -> f64 {
+    crate::config::plausibility_defaults("table_z_m").table_z_m
+}
+fn default_height_tolerance_m() -> f64 {
+    crate::config::plausibility_defaults("height_tolerance_m").height_tolerance_m
+}
+fn default_lateral_tolerance_m() -> f64 {
+    crate::config::plausibility_defaults("lateral_tolerance_m").lateral_tolerance_m
 }
 
 /// Largest accepted tolerance, metres: a tolerance of a metre would accept any scene.
 pub const MAX_TOLERANCE_M: f64 = 0.5;
 
 impl PlausibilityConfig {
-    /// Checks the values: `(key, message)` for the first bad one.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    /// Checks the values; the first bad one names its field within the section.
+    pub fn validate(&self) -> Result<(), diag::FieldError> {
         if !self.table_z_m.is_finite() || self.table_z_m.abs() > 10.0 {
-            return Err((
+            return Err(diag::FieldError::new(
                 "table_z_m",
                 format!(
                     "must be a finite height within ±10 m, got {}",
@@ -67,7 +78,7 @@ impl PlausibilityConfig {
             ("lateral_tolerance_m", self.lateral_tolerance_m),
         ] {
             if !(value.is_finite() && (0.0..=MAX_TOLERANCE_M).contains(&value)) {
-                return Err((
+                return Err(diag::FieldError::new(
                     key,
                     format!("must be between 0 and {MAX_TOLERANCE_M} m, got {value}"),
                 ));
@@ -382,11 +393,11 @@ mod tests {
             height_tolerance_m: -0.01,
             ..PlausibilityConfig::default()
         };
-        assert_eq!(bad.validate().unwrap_err().0, "height_tolerance_m");
+        assert_eq!(bad.validate().unwrap_err().field, "height_tolerance_m");
         let bad = PlausibilityConfig {
             table_z_m: f64::NAN,
             ..PlausibilityConfig::default()
         };
-        assert_eq!(bad.validate().unwrap_err().0, "table_z_m");
+        assert_eq!(bad.validate().unwrap_err().field, "table_z_m");
     }
 }

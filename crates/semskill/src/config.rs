@@ -1,6 +1,7 @@
 //! The configuration file: one TOML file with a table per stage, embedded defaults, located errors.
 
 use anyhow::{anyhow, Result};
+use diag::FieldError;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -9,33 +10,31 @@ use std::path::Path;
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
     /// Thresholds of the semantic network's predicates (hysteresis, dwell, filtering).
-    pub network: semnet::config::NetworkConfig,
+    pub network: semnet::NetworkConfig,
     /// Speeds and gripper wiring of the generated DRL.
     pub drl: robotcode::DrlConfig,
     /// How scenes become planning problems.
-    pub problem: ProblemConfig,
+    pub problem: semnet::ProblemConfig,
     /// Tolerances of the physical plausibility checks of scenes.
     pub plausibility: semnet::PlausibilityConfig,
 }
 
-/// `[problem]`: which triplets of the goal scene become the goal.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ProblemConfig {
-    /// Predicates of the goal scene kept as goal atoms (the spatial ones by default).
-    pub goal_predicates: Vec<String>,
-}
+/// The comment that opens the printed defaults; each section follows from the crate that owns
+/// it, so the printed file and the defaults cannot drift.
+const HEADER_TOML: &str = include_str!("../config/header.toml");
 
-impl Default for ProblemConfig {
-    fn default() -> ProblemConfig {
-        ProblemConfig {
-            goal_predicates: vec!["is_occupying_spot".to_string(), "is_stacked_on".to_string()],
-        }
-    }
+/// The embedded defaults, as printed by `semskill config` (documented in docs/configuration.md):
+/// the header, then each section's own file.
+pub fn default_toml() -> String {
+    [
+        HEADER_TOML,
+        semnet::config::DEFAULT_TOML,
+        robotcode::drl::config::DRL_TOML,
+        semnet::config::PROBLEM_TOML,
+        semnet::config::PLAUSIBILITY_TOML,
+    ]
+    .join("\n")
 }
-
-/// The embedded defaults, as printed by `semskill config` (documented in docs/configuration.md).
-pub const DEFAULT_TOML: &str = include_str!("../config/default.toml");
 
 /// The defaults, or the defaults overridden by `path`.
 pub fn load(path: Option<&Path>) -> Result<Config> {
@@ -52,102 +51,21 @@ pub fn load(path: Option<&Path>) -> Result<Config> {
 /// Parses a configuration file's text; errors read `FILE:LINE: field: message`.
 pub fn parse(text: &str, source: &str) -> Result<Config> {
     let config: Config = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| line_of_offset(text, s.start)).unwrap_or(1);
-        let field = field_at_line(text, line);
-        anyhow!("{source}:{line}: {field}: {}", e.message().trim())
+        FieldError::at_offset(text, source, e.span().map(|s| s.start), e.message().trim())
     })?;
-    config.network.validate().map_err(|(table, key, message)| {
-        let field = if table.is_empty() {
-            format!("network.{key}")
-        } else {
-            format!("network.{table}.{key}")
-        };
-        located(text, source, &field, &message)
-    })?;
-    config.drl.validate().map_err(|e| match e {
-        robotcode::Error::Config { field, message } => {
-            located(text, source, &format!("drl.{field}"), &message)
-        }
-        other => located(text, source, "drl", &other.to_string()),
-    })?;
-    config.plausibility.validate().map_err(|(key, message)| {
-        located(text, source, &format!("plausibility.{key}"), &message)
-    })?;
-    if let Some(unknown) = config
-        .problem
-        .goal_predicates
-        .iter()
-        .find(|p| semnet::Vocabulary::table3().get(p).is_none())
-    {
-        return Err(located(
-            text,
-            source,
-            "problem.goal_predicates",
-            &format!("`{unknown}` is not a predicate of the vocabulary"),
-        ));
+    let drl = config.drl.validate().map_err(|e| match e {
+        robotcode::Error::Config(e) => e,
+        other => FieldError::new("", other.to_string()),
+    });
+    for (section, checked) in [
+        ("network", config.network.validate()),
+        ("drl", drl),
+        ("plausibility", config.plausibility.validate()),
+        ("problem", config.problem.validate()),
+    ] {
+        checked.map_err(|e| e.within(section).located(text, source))?;
     }
     Ok(config)
-}
-
-fn located(text: &str, source: &str, field: &str, message: &str) -> anyhow::Error {
-    let line = find_field_line(text, field).unwrap_or(1);
-    anyhow!("{source}:{line}: {field}: {message}")
-}
-
-fn line_of_offset(text: &str, offset: usize) -> usize {
-    1 + text.as_bytes()[..offset.min(text.len())]
-        .iter()
-        .filter(|&&b| b == b'\n')
-        .count()
-}
-
-/// The dotted name of the key on `line` (or of the table it is in).
-fn field_at_line(text: &str, line: usize) -> String {
-    let mut table = String::new();
-    for (index, raw) in text.lines().enumerate() {
-        let trimmed = raw.trim();
-        if let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
-            table = name.trim().to_string();
-        }
-        if index + 1 == line {
-            let key = trimmed.split('=').next().unwrap_or("").trim();
-            return match (table.is_empty(), key.is_empty() || trimmed.starts_with('[')) {
-                (true, true) => "(file)".to_string(),
-                (false, true) => table,
-                (true, false) => key.to_string(),
-                (false, false) => format!("{table}.{key}"),
-            };
-        }
-    }
-    table
-}
-
-/// The line where the dotted `field` (or its longest prefix that is a table) is set.
-fn find_field_line(text: &str, field: &str) -> Option<usize> {
-    let mut table = String::new();
-    let mut best = None;
-    for (index, raw) in text.lines().enumerate() {
-        let trimmed = raw.trim();
-        if let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']')) {
-            table = name.trim().to_string();
-            if field.starts_with(&table) && best.is_none() {
-                best = Some(index + 1);
-            }
-            continue;
-        }
-        let key = trimmed.split('=').next().unwrap_or("").trim();
-        if !key.is_empty() && !trimmed.starts_with('#') {
-            let dotted = if table.is_empty() {
-                key.to_string()
-            } else {
-                format!("{table}.{key}")
-            };
-            if dotted == field {
-                return Some(index + 1);
-            }
-        }
-    }
-    best
 }
 
 #[cfg(test)]
@@ -155,11 +73,43 @@ mod tests {
     use super::*;
 
     #[test]
-    fn embedded_defaults_parse_to_the_built_in_defaults() {
+    fn printed_defaults_parse_to_the_defaults() {
         assert_eq!(
-            parse(DEFAULT_TOML, "default.toml").unwrap(),
+            parse(&default_toml(), "default.toml").unwrap(),
             Config::default()
         );
+        // Every section is printed, each once.
+        let printed: toml::Table = toml::from_str(&default_toml()).unwrap();
+        assert_eq!(
+            printed.keys().collect::<Vec<_>>(),
+            ["drl", "network", "plausibility", "problem"]
+        );
+    }
+
+    #[test]
+    fn a_bad_value_of_each_section_is_located() {
+        for (text, expected) in [
+            (
+                "[drl.gripper]\noutput = 9\n",
+                "c.toml:2: drl.gripper.output:",
+            ),
+            (
+                "[plausibility]\n\nheight_tolerance_m = 3.0\n",
+                "c.toml:3: plausibility.height_tolerance_m:",
+            ),
+            (
+                "[network.filter]\nwindow = 0\n",
+                "c.toml:2: network.filter.window:",
+            ),
+            // A field validated against a left-out one points at its table.
+            (
+                "[drl]\n[drl.gripper]\nvalve = \"bistable\"\nopen_output = 1\n",
+                "c.toml:4:",
+            ),
+        ] {
+            let err = parse(text, "c.toml").unwrap_err().to_string();
+            assert!(err.starts_with(expected), "{text}: {err}");
+        }
     }
 
     #[test]

@@ -310,7 +310,7 @@ fn main() -> ExitCode {
             config.as_deref(),
             force,
         ),
-        Command::Config => fsutil::print(config::DEFAULT_TOML).map(|()| Code::Success),
+        Command::Config => fsutil::print(&config::default_toml()).map(|()| Code::Success),
         Command::Bench { which } => cmd::bench::run(which),
         Command::Scene {
             recording,

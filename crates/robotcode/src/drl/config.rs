@@ -3,8 +3,11 @@
 //!
 //! Defaults are the paper's cell: a Camozzi pneumatic parallel gripper behind a monostable
 //! valve on flange (tool) digital output 1, output ON closes, 0.5 s settle time, moderate
-//! collaborative speeds. Every field may be overridden from TOML; unknown fields are refused.
+//! collaborative speeds. They live once, in `config/drl.toml` (the `[drl]` section of
+//! `semskill config`, embedded here): serde fills a key a file leaves out from it. Every field
+//! may be overridden from TOML; unknown fields are refused.
 
+use diag::{Defaults, FieldError};
 use serde::{Deserialize, Serialize};
 
 use crate::limits::{describe, describe_m, Reach, RobotModel};
@@ -21,6 +24,53 @@ pub const MAX_PARK_ANGLE_DEG: f64 = 360.0;
 /// metres across, and a bound keeps absurd numbers out of every later computation.
 pub const MAX_BASE_OFFSET_MM: f64 = 100_000.0;
 
+/// The `[drl]` section of the configuration file with its defaults (embedded; `semskill
+/// config` prints it).
+pub const DRL_TOML: &str = include_str!("../../config/drl.toml");
+
+static DRL: Defaults<DrlConfig> = Defaults::new("robotcode/config/drl.toml", || {
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    struct Section {
+        drl: DrlConfig,
+    }
+    toml::from_str::<Section>(DRL_TOML)
+        .unwrap_or_else(|e| panic!("the embedded robotcode/config/drl.toml does not parse: {e}"))
+        .drl
+});
+
+/// One serde default function per key: the embedded file's value, asked for only when a file
+/// leaves the key out.
+macro_rules! defaults_from_file {
+    ($($name:ident: $ty:ty = $($path:ident).+;)*) => {
+        $(
+            pub(super) fn $name() -> $ty {
+                DRL.get(stringify!($($path).+)).$($path).+.clone()
+            }
+        )*
+    };
+}
+
+mod default {
+    use super::{Valve, DRL};
+    defaults_from_file! {
+        linear_speed_mm_s: f64 = linear_speed_mm_s;
+        angular_speed_deg_s: f64 = angular_speed_deg_s;
+        linear_accel_mm_s2: f64 = linear_accel_mm_s2;
+        angular_accel_deg_s2: f64 = angular_accel_deg_s2;
+        transit_height_mm: f64 = transit_height_mm;
+        robot: String = robot;
+        robot_base_mm: [f64; 3] = robot_base_mm;
+        tool_output: bool = gripper.tool_output;
+        output: u8 = gripper.output;
+        close_when_on: bool = gripper.close_when_on;
+        valve: Valve = gripper.valve;
+        open_output: u8 = gripper.open_output;
+        pulse_s: f64 = gripper.pulse_s;
+        settle_s: f64 = gripper.settle_s;
+    }
+}
+
 /// Flange (tool) digital outputs of a Doosan arm: 1…6.
 pub const TOOL_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=6;
 /// Control-box digital outputs of a Doosan controller: 1…16.
@@ -28,36 +78,45 @@ pub const BOX_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=16;
 
 /// Motion and gripper settings the DRL backend writes into the module preamble and helpers.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct DrlConfig {
     /// Linear TCP speed of `movel`, mm/s (`set_velx` first argument). Default 100.
+    #[serde(default = "default::linear_speed_mm_s")]
     pub linear_speed_mm_s: f64,
     /// Angular TCP speed, deg/s (`set_velx` second argument). Default 30.
+    #[serde(default = "default::angular_speed_deg_s")]
     pub angular_speed_deg_s: f64,
     /// Linear TCP acceleration, mm/s² (`set_accx` first argument). Default 200.
+    #[serde(default = "default::linear_accel_mm_s2")]
     pub linear_accel_mm_s2: f64,
     /// Angular TCP acceleration, deg/s² (`set_accx` second argument). Default 60.
+    #[serde(default = "default::angular_accel_deg_s2")]
     pub angular_accel_deg_s2: f64,
     /// Transit height, mm (finite, ≥ 0; 0 disables). Each skill starts with a move to its
     /// first waypoint and ends with a move to its last waypoint, both raised along the skill
     /// frame's z axis to at least this height (same x, y and orientation), so that a task
     /// program's consecutive skills travel above the cell (e.g. a two-cube stack) instead of
     /// in a straight line at the demonstrated approach height. Default 250.
+    #[serde(default = "default::transit_height_mm")]
     pub transit_height_mm: f64,
     /// How the gripper's valve is wired.
+    #[serde(default)]
     pub gripper: GripperWiring,
     /// A camera-clear pose, posx in the world (base) frame, mm and degrees (Doosan ZYZ). When
     /// set, a task program moves the arm there after every call, so that re-perception
     /// between skills sees the cell rather than the gripper hovering over the cube it just
     /// placed. Default: none.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    // Unset unless a file sets it: the embedded file only shows an example, commented out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub park: Option<[f64; 6]>,
     /// The robot model whose limits apply (docs/robot-limits.md): speeds and accelerations
     /// above must stay within them, and every pose of a skill or task program within its
     /// reach. Default `doosan-m0609`, the paper's arm (and the only model known).
+    #[serde(default = "default::robot")]
     pub robot: String,
     /// Position of the robot base in the world frame, mm: the centre of the reach sphere.
     /// Default the world origin (the paper's cell puts the base there).
+    #[serde(default = "default::robot_base_mm")]
     pub robot_base_mm: [f64; 3],
 }
 
@@ -73,62 +132,49 @@ pub enum Valve {
 
 /// Gripper wiring: which digital output(s), polarity, valve type and settle time.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct GripperWiring {
     /// True: flange output (`set_tool_digital_output`, 1…6); false: control-box output
     /// (`set_digital_output`, 1…16). Default true.
+    #[serde(default = "default::tool_output")]
     pub tool_output: bool,
     /// Output index: the valve's output (monostable) or the close coil's output (bistable).
     /// Default 1.
+    #[serde(default = "default::output")]
     pub output: u8,
     /// Monostable: true when ON closes the gripper (false: ON opens). Bistable: true when the
     /// coils are pulsed active-high (ON, wait, OFF), false for active-low. Default true.
+    #[serde(default = "default::close_when_on")]
     pub close_when_on: bool,
     /// Valve type. Default monostable.
+    #[serde(default = "default::valve")]
     pub valve: Valve,
     /// Bistable only: output index of the open coil (must differ from `output`). Default 2.
+    #[serde(default = "default::open_output")]
     pub open_output: u8,
     /// Bistable only: length of a coil pulse, s (> 0). Default 0.1.
+    #[serde(default = "default::pulse_s")]
     pub pulse_s: f64,
     /// Time for the jaws to open or close after the valve switches, s (≥ 0). Default 0.5.
+    #[serde(default = "default::settle_s")]
     pub settle_s: f64,
 }
 
 impl Default for DrlConfig {
+    /// The embedded `config/drl.toml`.
     fn default() -> Self {
-        DrlConfig {
-            linear_speed_mm_s: 100.0,
-            angular_speed_deg_s: 30.0,
-            linear_accel_mm_s2: 200.0,
-            angular_accel_deg_s2: 60.0,
-            transit_height_mm: 250.0,
-            gripper: GripperWiring::default(),
-            park: None,
-            robot: crate::limits::DOOSAN_M0609.name.to_string(),
-            robot_base_mm: [0.0, 0.0, 0.0],
-        }
+        DRL.get("drl").clone()
     }
 }
 
 impl Default for GripperWiring {
     fn default() -> Self {
-        GripperWiring {
-            tool_output: true,
-            output: 1,
-            close_when_on: true,
-            valve: Valve::Monostable,
-            open_output: 2,
-            pulse_s: 0.1,
-            settle_s: 0.5,
-        }
+        DRL.get("gripper").gripper.clone()
     }
 }
 
 fn config_error(field: &str, message: String) -> Error {
-    Error::Config {
-        field: field.to_string(),
-        message,
-    }
+    Error::Config(FieldError::new(field, message))
 }
 
 fn positive(field: &str, value: f64, unit: &str) -> Result<(), Error> {
@@ -382,6 +428,20 @@ impl GripperWiring {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn defaults_are_the_embedded_file_every_key_set() {
+        // The file sets every key (its table equals the serialised defaults), so reading it
+        // needed no serde default; park alone is unset, shown as a commented example.
+        let file: toml::Table = toml::from_str(DRL_TOML).unwrap();
+        assert_eq!(file.keys().collect::<Vec<_>>(), ["drl"]);
+        assert_eq!(
+            file["drl"],
+            toml::Value::try_from(DrlConfig::default()).unwrap()
+        );
+        assert_eq!(DrlConfig::default().park, None);
+        assert!(DRL_TOML.contains("\n# park = ["));
+    }
 
     #[test]
     fn defaults_are_valid_and_the_papers_cell() {

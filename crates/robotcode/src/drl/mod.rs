@@ -60,9 +60,11 @@ pub fn posx_literal(pose: &Pose) -> Option<String> {
 }
 
 fn number(value: f64, field: &str) -> Result<String, Error> {
-    format_number(value).ok_or_else(|| Error::Config {
-        field: field.to_string(),
-        message: format!("not a finite number: {value}"),
+    format_number(value).ok_or_else(|| {
+        Error::Config(diag::FieldError::new(
+            field,
+            format!("not a finite number: {value}"),
+        ))
     })
 }
 
@@ -487,10 +489,7 @@ mod tests {
     fn refuses_invalid_config() {
         let mut config = DrlConfig::default();
         config.gripper.output = 0;
-        assert!(matches!(
-            emit_module(&[], &config),
-            Err(Error::Config { .. })
-        ));
+        assert!(matches!(emit_module(&[], &config), Err(Error::Config(_))));
     }
 
     #[test]

@@ -121,7 +121,7 @@ pub fn run(
             drl: settings.drl,
             ..defaults.run.clone()
         },
-        goal_predicates: settings.problem.goal_predicates,
+        problem: settings.problem,
         ..defaults
     };
     let reporter = Reporter::new();
