@@ -118,15 +118,47 @@ fn strip_comment(line: &str) -> &str {
     line.trim()
 }
 
-/// `[a.b]` (or `[[a.b]]`) → `a.b` for a table header line.
-fn table_header(line: &str) -> Option<String> {
+/// A table header line: `[a.b]` → (`a.b`, false), `[[a.b]]` → (`a.b`, true).
+fn table_header(line: &str) -> Option<(String, bool)> {
     let line = strip_comment(line);
     let inner = line.strip_prefix('[')?.strip_suffix(']')?;
-    let inner = inner
-        .strip_prefix('[')
-        .and_then(|i| i.strip_suffix(']'))
-        .unwrap_or(inner);
-    Some(dotted(inner))
+    match inner.strip_prefix('[').and_then(|i| i.strip_suffix(']')) {
+        Some(array) => Some((dotted(array), true)),
+        None => Some((dotted(inner), false)),
+    }
+}
+
+/// Table names as a reader of the text sees them: the `k`-th `[[a]]` element is `a[k]`
+/// (0-based), as validators name it.
+#[derive(Default)]
+struct Tables {
+    current: String,
+    elements: std::collections::BTreeMap<String, usize>,
+}
+
+impl Tables {
+    /// Enters the table of a header line; `false` for any other line.
+    fn enter(&mut self, line: &str) -> bool {
+        let Some((name, array)) = table_header(line) else {
+            return false;
+        };
+        self.current = if array {
+            let count = self.elements.entry(name.clone()).or_insert(0);
+            *count += 1;
+            format!("{name}[{}]", *count - 1)
+        } else {
+            name
+        };
+        true
+    }
+}
+
+/// Whether `field` is `path` or lies inside it (`path.x`, `path[0]`).
+fn within(field: &str, path: &str) -> bool {
+    field == path
+        || field
+            .strip_prefix(path)
+            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
 }
 
 /// A key or table name with the blanks around its dots removed (`a . b` → `a.b`).
@@ -156,42 +188,40 @@ fn join(table: &str, key: &str) -> String {
 /// The dotted field named on `line` (1-based): the key of a key/value line within its table,
 /// or the table of a header or blank line; `None` before any table or key.
 pub fn field_on_line(text: &str, line: usize) -> Option<String> {
-    let mut table = String::new();
+    let mut tables = Tables::default();
     for (index, raw) in text.lines().enumerate() {
-        let header = table_header(raw);
-        if let Some(name) = &header {
-            table = name.clone();
-        }
+        let header = tables.enter(raw);
         if index + 1 == line {
-            if header.is_some() {
-                return Some(table);
+            if header {
+                return Some(tables.current);
             }
             return match key_of(raw) {
-                Some(key) => Some(join(&table, &key)),
-                None => (!table.is_empty()).then_some(table),
+                Some(key) => Some(join(&tables.current, &key)),
+                None => (!tables.current.is_empty()).then_some(tables.current),
             };
         }
     }
     None
 }
 
-/// The 1-based line where the dotted `field` is set in `text`, or else the header of the
-/// deepest table enclosing it (`network.filter` for `network.filter.window` when the window
-/// keeps its default); `None` when neither is in the text.
+/// The 1-based line where the dotted `field` is set in `text` (or the key whose inline table
+/// or array holds it: `spots[1].pose.q` in `pose = { p = …, q = … }` of the second
+/// `[[spots]]`), or else the header of the deepest table enclosing it (`network.filter` for
+/// `network.filter.window` when the window keeps its default); `None` when neither is in the
+/// text.
 pub fn line_of_field(text: &str, field: &str) -> Option<usize> {
-    let mut table = String::new();
+    let mut tables = Tables::default();
     let mut enclosing: Option<(usize, usize)> = None;
     for (index, raw) in text.lines().enumerate() {
-        if let Some(name) = table_header(raw) {
-            table = name;
-            let encloses = field == table || field.starts_with(&format!("{table}."));
-            if encloses && enclosing.is_none_or(|(depth, _)| table.len() > depth) {
-                enclosing = Some((table.len(), index + 1));
+        if tables.enter(raw) {
+            let depth = tables.current.len();
+            if within(field, &tables.current) && enclosing.is_none_or(|(d, _)| depth > d) {
+                enclosing = Some((depth, index + 1));
             }
             continue;
         }
         if let Some(key) = key_of(raw) {
-            if join(&table, &key) == field {
+            if within(field, &join(&tables.current, &key)) {
                 return Some(index + 1);
             }
         }
@@ -253,6 +283,26 @@ valve = \"#bistable\"
         );
         assert_eq!(field_on_line(TEXT, 8).as_deref(), Some("drl.gripper.valve"));
         assert_eq!(field_on_line(TEXT, 99), None);
+    }
+
+    #[test]
+    fn array_elements_and_inline_values_are_found() {
+        let text = "\
+[table]
+size_m = [1.0, 2.0]
+[[spots]]
+id = \"a\"
+[[spots]]
+id = \"b\"
+pose = { p = [0.0, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0] }
+";
+        assert_eq!(line_of_field(text, "table.size_m[1]"), Some(2));
+        assert_eq!(line_of_field(text, "spots[0].id"), Some(4));
+        assert_eq!(line_of_field(text, "spots[1].pose.q"), Some(7));
+        assert_eq!(line_of_field(text, "spots[1].size_m"), Some(5));
+        assert_eq!(line_of_field(text, "spots[2].id"), None);
+        assert_eq!(line_of_field(text, "table.size"), Some(1));
+        assert_eq!(field_on_line(text, 6).as_deref(), Some("spots[1].id"));
     }
 
     #[test]

@@ -291,13 +291,16 @@ impl Cell {
         Cell::from_toml_str(PAPER_CELL_TOML, "paper-cell.toml (embedded)")
     }
 
-    /// Parses and validates a cell file's text; `source` names it in errors.
+    /// Parses and validates a cell file's text; `source` names it in errors, which read
+    /// `FILE:LINE: field: message`.
     pub fn from_toml_str(text: &str, source: &str) -> Result<Cell, Error> {
-        let config: CellConfig = toml::from_str(text).map_err(|e| Error::Config {
-            source_name: source.to_string(),
-            message: e.to_string(),
+        let config: CellConfig = toml::from_str(text).map_err(|e| {
+            diag::FieldError::at_offset(text, source, e.span().map(|s| s.start), e.message().trim())
         })?;
-        Cell::from_config(config, source)
+        validate(&config).map_err(|(field, message)| {
+            diag::FieldError::new(field, message).located(text, source)
+        })?;
+        Ok(Cell { config })
     }
 
     /// Reads a cell file.
@@ -309,12 +312,11 @@ impl Cell {
         Cell::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// Validates a configuration built in code.
+    /// Validates a configuration built in code; `source` names it in errors.
     pub fn from_config(config: CellConfig, source: &str) -> Result<Cell, Error> {
-        validate(&config).map_err(|(field, message)| Error::Invalid {
-            source_name: source.to_string(),
-            field,
-            message,
+        validate(&config).map_err(|(field, message)| diag::FieldError {
+            source: Some(source.to_string()),
+            ..diag::FieldError::new(field, message)
         })?;
         Ok(Cell { config })
     }
@@ -735,6 +737,35 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("spots[1].pose.q"), "{err}");
+    }
+
+    #[test]
+    fn a_validation_error_names_file_line_and_field() {
+        let text = PAPER_CELL_TOML.replacen(
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.5, 1.0]",
+            1,
+        );
+        let line = 1 + text
+            .lines()
+            .position(|l| l.contains("q = [0.0, 0.0, 0.5, 1.0]"))
+            .unwrap();
+        let err = Cell::from_toml_str(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with(&format!("x.toml:{line}: spots[1].pose.q: ")),
+            "{err}"
+        );
+        let text = PAPER_CELL_TOML.replace("reach_m = 0.9", "reach_m = 0.9\nreach_mm = 900");
+        let line = 1 + text.lines().position(|l| l == "reach_mm = 900").unwrap();
+        let err = Cell::from_toml_str(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with(&format!("x.toml:{line}: robot.reach_mm: unknown field")),
+            "{err}"
+        );
     }
 
     #[test]

@@ -53,4 +53,8 @@ pub enum Error {
     },
     #[error("recording: {0}")]
     Recording(String),
+    /// A field of a cell file that does not parse or does not make sense, located
+    /// (`FILE:LINE: field: message`).
+    #[error("{0}")]
+    Field(#[from] diag::FieldError),
 }
