@@ -95,7 +95,7 @@ pub fn run(
             drl: settings.drl,
             ..defaults.run.clone()
         },
-        goal_predicates: settings.problem.goal_predicates,
+        problem: settings.problem,
         ..defaults
     };
     // The teachers must fit the cell and its gripper: refused before any work.
