@@ -3,6 +3,7 @@
 //!
 //! `cargo run --release -p bench --example bench -- [--config NAME] [--time-limit S]
 //!  [--max N] [--quiet] DIR…`
+#![allow(clippy::print_stdout, clippy::print_stderr)] // reports what it found
 
 use std::path::PathBuf;
 use std::time::Duration;

@@ -202,7 +202,7 @@ fn read_plan(dir: &Path, name: &str) -> Option<String> {
     let prefix = format!("{name}.");
     let last = std::fs::read_dir(dir)
         .ok()?
-        .filter_map(|e| e.ok())
+        .filter_map(std::result::Result::ok)
         .filter_map(|e| {
             let file = e.file_name().to_string_lossy().to_string();
             file.strip_prefix(&prefix)?.parse::<u64>().ok()
@@ -416,9 +416,10 @@ fn write_summary(out: &mut dyn Write, label: &str, rows: &[Row]) -> Result<(), E
 }
 
 fn suite_label(dir: &Path) -> String {
-    dir.file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| dir.display().to_string())
+    dir.file_name().map_or_else(
+        || dir.display().to_string(),
+        |n| n.to_string_lossy().to_string(),
+    )
 }
 
 /// The problems of each suite to run (every N-th, at most M), with absolute paths (each run
@@ -493,7 +494,7 @@ pub fn run(
         );
         let name_width = problems
             .iter()
-            .map(|p| p.problem.file_name().map_or(0, |n| n.len()))
+            .map(|p| p.problem.file_name().map_or(0, std::ffi::OsStr::len))
             .max()
             .unwrap_or(7)
             .max(7);

@@ -88,7 +88,7 @@ pub fn run(
             message: format!("{teachers} is not in 1..=8 (the study has eight teachers)"),
         });
     }
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let threads = options.threads.unwrap_or(cores);
     if threads == 0 {
         return Err(Error::Option {

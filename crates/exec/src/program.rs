@@ -353,7 +353,7 @@ mod tests {
         use skill::{LiftedAtom, Parameter};
         let atom = |p: &str, args: &[&str]| LiftedAtom {
             predicate: p.into(),
-            args: args.iter().map(|a| a.to_string()).collect(),
+            args: args.iter().map(std::string::ToString::to_string).collect(),
         };
         let param = |name: &str, kind: NodeKind, class: &str| Parameter {
             name: name.into(),

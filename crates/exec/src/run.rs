@@ -417,7 +417,7 @@ mod tests {
     use semnet::{PredicateInfo, Triplet};
 
     fn atoms(list: &[&str]) -> BTreeSet<String> {
-        list.iter().map(|s| s.to_string()).collect()
+        list.iter().map(std::string::ToString::to_string).collect()
     }
 
     #[test]
@@ -480,7 +480,7 @@ mod tests {
         let binding: BTreeMap<&str, &str> = [("g", "gripper"), ("x", "cube_red")].into();
         let atom = |p: &str, args: &[&str]| LiftedAtom {
             predicate: p.into(),
-            args: args.iter().map(|a| a.to_string()).collect(),
+            args: args.iter().map(std::string::ToString::to_string).collect(),
         };
         assert_eq!(
             ground(&[atom("is_holding", &["g", "x"])], &binding).expect("bound"),

@@ -606,8 +606,7 @@ pub fn run_study(
         .collect::<Result<_, _>>()?;
     let vocabulary = taught
         .first()
-        .map(|t| t.vocabulary.clone())
-        .unwrap_or_else(Vocabulary::table3);
+        .map_or_else(Vocabulary::table3, |t| t.vocabulary.clone());
     let snapshots: Vec<&Snapshot> = scenes.iter().map(|(s, _)| s).collect();
     let reference = reference_domain(&vocabulary, &snapshots)?;
     let mut problems = Vec::new();
@@ -633,7 +632,11 @@ pub fn run_study(
                 init_teacher: i,
                 goal_teacher: j,
                 text: built.to_pddl(),
-                goal_atoms: problem.goal.iter().map(|l| l.to_string()).collect(),
+                goal_atoms: problem
+                    .goal
+                    .iter()
+                    .map(std::string::ToString::to_string)
+                    .collect(),
             });
         }
     }

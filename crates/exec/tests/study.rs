@@ -63,7 +63,11 @@ fn plan(
     let problem = pddl::parse_problem_for_domain(&text, "p.pddl", &domain).expect("fits");
     let solution = planner::solve(&domain, &problem, &planner::Options::default()).expect("solve");
     let plan = solution.plan().expect("a plan").clone();
-    let goal_atoms = problem.goal.iter().map(|l| l.to_string()).collect();
+    let goal_atoms = problem
+        .goal
+        .iter()
+        .map(std::string::ToString::to_string)
+        .collect();
     (plan, goal_atoms)
 }
 

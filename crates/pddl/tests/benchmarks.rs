@@ -4,6 +4,7 @@
 //! The suites are not redistributed with semskill, so the test is ignored (the crate's own
 //! tests carry their own fixtures): `SEMSKILL_BENCHMARKS=DIR cargo test -p pddl --test
 //! benchmarks -- --ignored`. Without the variable it fails, never passes silently.
+#![allow(clippy::print_stdout, clippy::print_stderr)] // reports what it found
 
 use std::path::{Path, PathBuf};
 

@@ -74,7 +74,7 @@ fn random_domain(seed: u64) -> Domain {
             ty: random_type(&mut dice, &type_names),
         })
         .collect();
-    let predicates: Vec<PredicateDecl> = (0..1 + dice.below(5))
+    let predicates: Vec<PredicateDecl> = (0..=dice.below(5))
         .map(|i| PredicateDecl {
             name: dice.name("p", i),
             params: (0..dice.below(4))
@@ -145,7 +145,7 @@ fn random_domain(seed: u64) -> Domain {
     let requirements = REQUIREMENTS
         .iter()
         .filter(|_| dice.chance(50))
-        .map(|r| r.to_string())
+        .map(std::string::ToString::to_string)
         .collect();
     Domain {
         name: dice.name("d", 0),

@@ -1,5 +1,6 @@
 //! Brute-force oracle: breadth-first search over the explicit lifted state space agrees with
 //! the planner on solvability (every configuration) and on plan cost (optimal ones).
+#![allow(clippy::print_stdout, clippy::print_stderr)] // reports what it found
 
 mod common;
 

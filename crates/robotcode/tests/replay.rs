@@ -127,7 +127,7 @@ fn check_replay(case: &Case, config: &DrlConfig) -> Result<(), TestCaseError> {
     let targets = recorder.move_targets();
     let transit_m = config.transit_height_mm / 1000.0;
     let transit = transit_m > 0.0;
-    let extra = if transit { 1 } else { 0 };
+    let extra = usize::from(transit);
     prop_assert_eq!(targets.len(), case.demonstration.len() + 2 * extra);
     let demonstrated_targets = &targets[extra..targets.len() - extra];
     for (i, (target, (demonstrated, _))) in demonstrated_targets

@@ -139,7 +139,7 @@ impl SpotGrid {
     /// The spots that may reach an object in cell `key`: the cell's, then those too large for
     /// the grid.
     pub fn near(&self, key: CellKey) -> impl Iterator<Item = usize> + '_ {
-        let in_cell = self.cells.get(&key).map(Vec::as_slice).unwrap_or(&[]);
+        let in_cell = self.cells.get(&key).map_or(&[][..], Vec::as_slice);
         in_cell.iter().chain(self.everywhere.iter()).copied()
     }
 }

@@ -165,7 +165,7 @@ impl SemanticNetwork {
                 continue;
             }
             let shape = &object.shape;
-            for (spot, automaton) in object.on_spots.iter_mut() {
+            for (spot, automaton) in &mut object.on_spots {
                 let s = &self.spots[*spot];
                 let level = geometry::spot_level(shape, &s.world_from_spot, s.half_m, config);
                 automaton.step(t, level, hysteresis, dwell);
@@ -229,7 +229,7 @@ impl SemanticNetwork {
                 // vector keeps its capacity, so nothing is allocated in a steady scene.
                 let mut automata = std::mem::take(&mut objects[upper].on_objects);
                 let a = &objects[upper].shape;
-                for (lower, automaton) in automata.iter_mut() {
+                for (lower, automaton) in &mut automata {
                     let level = geometry::stack_level(a, &objects[*lower].shape, &config);
                     automaton.step(t, level, hysteresis, dwell);
                 }

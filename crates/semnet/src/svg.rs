@@ -276,7 +276,7 @@ fn place_tower<'a>(
     cells.insert(root, (column as f64, level));
     *top = (*top).max(level);
     let mut width = 0;
-    for child in children.get(root).map(Vec::as_slice).unwrap_or(&[]) {
+    for child in children.get(root).map_or(&[][..], Vec::as_slice) {
         width += place_tower(child, level + 1, column + width, children, cells, top);
     }
     let width = width.max(1);

@@ -630,7 +630,7 @@ fn create_dir_tracking(dir: &Path) -> CmdResult<Vec<PathBuf>> {
             }
             // Not a directory: a file further up, found and named on the way up.
             Err(e) if matches!(e.kind(), ErrorKind::NotFound | ErrorKind::NotADirectory) => {
-                missing.push(at.to_path_buf())
+                missing.push(at.to_path_buf());
             }
             Err(e) => return Err(io_failure(at, "cannot read", e)),
         }

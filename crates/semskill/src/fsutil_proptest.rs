@@ -146,11 +146,11 @@ fn run(
     for f in &foreign {
         match f {
             Foreign::File(rel, c) if make_parents(&dir, rel) => {
-                fs::write(dir.join(rel), [*c]).unwrap()
+                fs::write(dir.join(rel), [*c]).unwrap();
             }
             Foreign::Dir(rel) if make_parents(&dir, rel) => fs::create_dir(dir.join(rel)).unwrap(),
             Foreign::Link(rel) if make_parents(&dir, rel) => {
-                std::os::unix::fs::symlink(&outside, dir.join(rel)).unwrap()
+                std::os::unix::fs::symlink(&outside, dir.join(rel)).unwrap();
             }
             _ => {}
         }

@@ -1,4 +1,5 @@
 //! The semskill command line: a thin layer of subcommands over the library crates.
+#![allow(clippy::print_stdout, clippy::print_stderr)] // a command-line program prints
 
 mod cmd;
 mod config;

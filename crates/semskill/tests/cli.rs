@@ -224,7 +224,7 @@ fn a_search_stopped_by_its_time_limit_exits_12() {
         ],
     );
     assert!(
-        matches!(run.status.code(), Some(12) | Some(11)),
+        matches!(run.status.code(), Some(12 | 11)),
         "{}",
         stderr(&run)
     );

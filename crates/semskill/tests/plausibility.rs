@@ -272,7 +272,7 @@ fn implausible_scenes_and_lost_goals_are_refused_and_allow_missing_leaves_free()
             arg(&output),
         ]
         .iter()
-        .map(|s| s.to_string())
+        .map(std::string::ToString::to_string)
         .collect()
     };
     let catalogue = [

@@ -29,7 +29,7 @@ fn crates_depend_only_on_crates_before_them() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect::<Vec<_>>();
     found.sort();
-    let mut expected: Vec<String> = ORDER.iter().map(|s| s.to_string()).collect();
+    let mut expected: Vec<String> = ORDER.iter().map(std::string::ToString::to_string).collect();
     expected.sort();
     assert_eq!(
         found, expected,

@@ -285,12 +285,12 @@ fn every_allow_list_entry_names_something_that_exists() {
         for place in rule.allowed {
             let trimmed = place.trim_end_matches('/');
             let exists = crates.join(trimmed).exists()
-                || std::fs::read_dir(crates.join(Path::new(trimmed).parent().unwrap()))
-                    .map(|mut d| {
+                || std::fs::read_dir(crates.join(Path::new(trimmed).parent().unwrap())).is_ok_and(
+                    |mut d| {
                         let stem = Path::new(trimmed).file_name().unwrap().to_string_lossy();
                         d.any(|e| e.unwrap().file_name().to_string_lossy().starts_with(&*stem))
-                    })
-                    .unwrap_or(false);
+                    },
+                );
             assert!(
                 exists,
                 "{}: allow-list entry `{place}` names nothing",
@@ -368,7 +368,7 @@ fn every_crate_inherits_the_workspace_lints() {
             manifest
                 .get("lints")
                 .and_then(|l| l.get("workspace"))
-                .and_then(|w| w.as_bool()),
+                .and_then(toml::Value::as_bool),
             Some(true),
             "{}: [lints] workspace = true",
             manifest_path.display()

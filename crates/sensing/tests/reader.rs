@@ -55,9 +55,8 @@ fn read_all(text: &str) -> Result<Read_, sensing::Error> {
 /// Asserts that reading fails at `line` on `field` with `kind`; returns the full message.
 #[track_caller]
 fn expect_error(text: &str, line: usize, field: &str, kind: ErrorKind) -> String {
-    let err = match read_all(text) {
-        Ok(_) => panic!("accepted, expected an error at line {line} on {field}"),
-        Err(err) => err,
+    let Err(err) = read_all(text) else {
+        panic!("accepted, expected an error at line {line} on {field}")
     };
     let message = err.to_string();
     let prefix = format!("{NAME}:{line}: {field}: ");
@@ -532,9 +531,8 @@ fn invalid_utf8_is_rejected_with_its_line() {
 #[test]
 fn io_errors_name_the_file() {
     let path = std::path::Path::new("/nonexistent/dir/demo.jsonl");
-    let err = match RecordingReader::open(path) {
-        Ok(_) => panic!("opened a missing file"),
-        Err(err) => err,
+    let Err(err) = RecordingReader::open(path) else {
+        panic!("opened a missing file")
     };
     assert_eq!(err.kind(), ErrorKind::Io);
     assert_eq!(err.line(), None);

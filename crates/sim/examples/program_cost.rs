@@ -1,6 +1,7 @@
 //! Measures the CPU cost of one simulated program: 4 skills (pick, stack, unstack, place), 20 moves.
 //!
 //! `cargo run --release -p sim --example program_cost`
+#![allow(clippy::print_stdout, clippy::print_stderr)] // reports what it found
 
 use geom::nalgebra::{Translation3, UnitQuaternion, Vector3};
 use geom::Pose;

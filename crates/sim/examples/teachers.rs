@@ -1,6 +1,7 @@
 //! Records the eight virtual teachers of the paper's study and prints what each did.
 //!
 //! `cargo run --release -p sim --example teachers [OUT_DIR]` (writes `N.jsonl` when given a dir).
+#![allow(clippy::print_stdout, clippy::print_stderr)] // reports what it found
 
 use sim::{paper_teachers, record_teacher, Cell};
 use std::time::Instant;

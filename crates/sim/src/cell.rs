@@ -412,7 +412,7 @@ impl Cell {
             // Bottom surface pose of the next object in the stack.
             let mut world_from_base = spot.pose.pose();
             for object in arrangement.stack_on(&spot.id) {
-                let height = self.object_size(&object).map(|s| s[2]).unwrap_or(0.0);
+                let height = self.object_size(&object).map_or(0.0, |s| s[2]);
                 let lift = geom::nalgebra::Translation3::new(0.0, 0.0, height / 2.0);
                 poses.insert(object.clone(), world_from_base * lift);
                 world_from_base = world_from_base * lift * lift;

@@ -360,7 +360,7 @@ impl Session<'_> {
             .map(str::to_string)
             .ok_or_else(|| self.fail(&action, "the gripper holds nothing"))?;
         let cell = self.world.cell().clone();
-        let held_height = cell.object_size(&held).map(|s| s[2]).unwrap_or(0.0);
+        let held_height = cell.object_size(&held).map_or(0.0, |s| s[2]);
         // Where the bottom of the held cube goes, and the yaw of what it goes on.
         let (surface, support_rotation) = if let Some(spot) = cell.spot(target) {
             let pose = spot.pose.pose();
@@ -370,7 +370,7 @@ impl Session<'_> {
                 .world
                 .object_pose(target)
                 .ok_or_else(|| self.fail(&action, "no such spot or object"))?;
-            let height = cell.object_size(target).map(|s| s[2]).unwrap_or(0.0);
+            let height = cell.object_size(target).map_or(0.0, |s| s[2]);
             (
                 pose.translation.vector + Vector3::new(0.0, 0.0, height / 2.0),
                 pose.rotation,
@@ -521,7 +521,7 @@ pub fn record_teacher(cell: &Cell, profile: &TeacherProfile) -> Result<Recording
         ));
     }
     let frames = session.perception.take_frames();
-    let demo_time_s = frames.last().map(|f| f.t).unwrap_or(0.0);
+    let demo_time_s = frames.last().map_or(0.0, |f| f.t);
     Ok(Recording {
         header: cell.header(),
         frames,

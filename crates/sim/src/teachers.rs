@@ -337,8 +337,7 @@ pub fn study_teachers(cell: &Cell) -> Result<Vec<TeacherProfile>, Error> {
         roles
             .iter()
             .find(|(paper, _)| *paper == id)
-            .map(|(_, here)| (*here).to_string())
-            .unwrap_or_else(|| id.to_string())
+            .map_or_else(|| id.to_string(), |(_, here)| (*here).to_string())
     };
     let used: Vec<&str> = roles.iter().map(|(_, here)| *here).collect();
     let extras: Vec<Placement> = cell

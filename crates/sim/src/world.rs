@@ -460,10 +460,9 @@ impl World {
         let gap = if !self.closed {
             g.opening_m
         } else if let Some(held) = &self.held {
-            self.objects
-                .get(held.index)
-                .map(|o| 2.0 * extent_along(&held.tcp_from_object.rotation, &o.half).y)
-                .unwrap_or(0.0)
+            self.objects.get(held.index).map_or(0.0, |o| {
+                2.0 * extent_along(&held.tcp_from_object.rotation, &o.half).y
+            })
         } else {
             0.0
         };
@@ -602,7 +601,7 @@ impl World {
             if self.held.as_ref().is_some_and(|h| h.index == i) {
                 return Err(fail(format!("{id} is held by the gripper")));
             }
-            let half = self.objects.get(i).map(|o| o.half).unwrap_or([0.0; 3]);
+            let half = self.objects.get(i).map_or([0.0; 3], |o| o.half);
             let ext = extent_along(&pose.rotation, &half);
             if !is_flat(&pose.rotation) {
                 return Err(fail(format!("{id} is tilted (not resting on a face)")));
@@ -633,7 +632,7 @@ impl World {
                 if j == i {
                     continue;
                 }
-                let other_half = self.objects.get(j).map(|o| o.half).unwrap_or([0.0; 3]);
+                let other_half = self.objects.get(j).map_or([0.0; 3], |o| o.half);
                 let oc = other_pose.translation.vector;
                 let oe = extent_along(&other_pose.rotation, &other_half);
                 let top = oc.z + oe.z;

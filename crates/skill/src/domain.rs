@@ -193,7 +193,7 @@ pub fn domain_from_library(lib: &Library, vocab: &Vocabulary, name: &str) -> Res
                 };
                 let var = ["a", "b"]
                     .get(i)
-                    .map_or_else(|| format!("a{i}"), |v| v.to_string());
+                    .map_or_else(|| format!("a{i}"), std::string::ToString::to_string);
                 Typed {
                     name: var,
                     ty: Type::Name(ty.to_string()),
@@ -468,7 +468,7 @@ pub fn problem_from_scenes(
         for n in t.nodes() {
             let safe = names.get(n).ok_or_else(|| n.to_string())?;
             args.push(Term::Name(safe.clone()));
-            tys.push(types.get(n).map(String::as_str).unwrap_or("object"));
+            tys.push(types.get(n).map_or("object", String::as_str));
         }
         Ok((
             Atom {
@@ -880,7 +880,7 @@ mod tests {
             .init
             .iter()
             .filter(|a| a.predicate == CLEAR_PREDICATE)
-            .map(|a| a.to_string())
+            .map(std::string::ToString::to_string)
             .collect();
         assert_eq!(clear, ["(is_clear_from_top c1)"]);
         assert_eq!(

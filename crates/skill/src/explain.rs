@@ -289,7 +289,12 @@ mod tests {
     fn init(atoms: &[(&str, &[&str])]) -> Vec<(String, Vec<String>)> {
         atoms
             .iter()
-            .map(|(p, a)| (p.to_string(), a.iter().map(|x| x.to_string()).collect()))
+            .map(|(p, a)| {
+                (
+                    p.to_string(),
+                    a.iter().map(std::string::ToString::to_string).collect(),
+                )
+            })
             .collect()
     }
 

@@ -106,7 +106,7 @@ pub fn parameters(
                     objects += 1;
                     OBJECT_NAMES
                         .get(objects - 1)
-                        .map_or_else(|| format!("o{objects}"), |n| n.to_string())
+                        .map_or_else(|| format!("o{objects}"), std::string::ToString::to_string)
                 }
                 NodeKind::Spot => {
                     spots += 1;
@@ -130,7 +130,7 @@ pub fn parameters(
 fn lift_triplet(t: &Triplet, by_node: &BTreeMap<&str, &str>) -> Option<LiftedAtom> {
     let args = t
         .nodes()
-        .map(|n| by_node.get(n).map(|p| p.to_string()))
+        .map(|n| by_node.get(n).map(std::string::ToString::to_string))
         .collect::<Option<Vec<_>>>()?;
     Some(LiftedAtom {
         predicate: t.predicate.clone(),
@@ -278,7 +278,7 @@ mod tests {
     #[test]
     fn names_follow_roles_then_natural_id_order() {
         let s = with_nodes(BTreeSet::new());
-        let noi: BTreeSet<String> = IDS.iter().map(|s| s.to_string()).collect();
+        let noi: BTreeSet<String> = IDS.iter().map(std::string::ToString::to_string).collect();
         let params = parameters(&noi, Some("c2"), &s, &s, &Context::default()).expect("all known");
         let pairs: Vec<(&str, &str)> = params
             .iter()

@@ -148,7 +148,7 @@ fn fig4_effect_sets_and_nodes_of_interest() {
     );
     let noi: BTreeSet<String> = ["n3", "n4", "n5", "n7"]
         .iter()
-        .map(|s| s.to_string())
+        .map(std::string::ToString::to_string)
         .collect();
     assert_eq!(g.nodes_of_interest, noi);
     assert_eq!(

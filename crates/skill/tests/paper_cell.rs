@@ -26,8 +26,7 @@ fn session() -> Script {
             .spots
             .iter()
             .find(|s| s.id == spot)
-            .map(|s| s.world_from_spot)
-            .unwrap_or_else(Pose::identity);
+            .map_or_else(Pose::identity, |s| s.world_from_spot);
         s * Pose::translation(0.0, 0.0, PAPER_CUBE_SIZE_M / 2.0)
     };
     let objects = vec![
@@ -92,7 +91,7 @@ fn atoms(atoms: &[skill::LiftedAtom]) -> Vec<String> {
 
 fn check(skill: &Skill, frame: (&str, NodePoseAt), pre: &[&str], add: &[&str], del: &[&str]) {
     let sorted = |v: &[&str]| -> Vec<String> {
-        let mut v: Vec<String> = v.iter().map(|s| s.to_string()).collect();
+        let mut v: Vec<String> = v.iter().map(std::string::ToString::to_string).collect();
         v.sort();
         v
     };

@@ -86,7 +86,11 @@ fn reads_the_supported_fragment() {
     let pick = &d.actions[0];
     assert_eq!(pick.name, "pick");
     // Nested `and`s flatten in order.
-    let pre: Vec<String> = pick.precondition.iter().map(|l| l.to_string()).collect();
+    let pre: Vec<String> = pick
+        .precondition
+        .iter()
+        .map(std::string::ToString::to_string)
+        .collect();
     assert_eq!(
         pre,
         [

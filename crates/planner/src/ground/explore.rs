@@ -204,7 +204,7 @@ impl<'n> Explorer<'n> {
             for (pos, t) in atom.args.iter().enumerate() {
                 match bound_value(*t, binding) {
                     Some(o) => {
-                        let len = rel.index[pos].get(&o).map_or(0, |l| l.len()) as u64;
+                        let len = rel.index[pos].get(&o).map_or(0, std::vec::Vec::len) as u64;
                         cost = cost.min(len);
                     }
                     None => all_bound = false,
@@ -233,7 +233,7 @@ impl<'n> Explorer<'n> {
             match bound_value(*t, binding) {
                 Some(o) => {
                     key.push(o);
-                    let len = rel.index[pos].get(&o).map_or(0, |l| l.len());
+                    let len = rel.index[pos].get(&o).map_or(0, std::vec::Vec::len);
                     if best_pos.is_none_or(|(_, _, l)| len < l) {
                         best_pos = Some((pos, o, len));
                     }

@@ -566,7 +566,7 @@ pub fn rename_objects(domain: &Domain, problem: &Problem) -> (Domain, Problem) {
     };
     let term = |t: &Term| match t {
         Term::Name(n) => Term::Name(rename(n)),
-        v => v.clone(),
+        v @ Term::Var(_) => v.clone(),
     };
     let atom = |a: &Atom| Atom {
         predicate: a.predicate.clone(),

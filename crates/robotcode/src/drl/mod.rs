@@ -433,7 +433,10 @@ mod tests {
     fn skill(name: &str, params: &[&str], frame: ProgramFrame) -> SkillProgram {
         SkillProgram {
             name: name.to_string(),
-            params: params.iter().map(|p| p.to_string()).collect(),
+            params: params
+                .iter()
+                .map(std::string::ToString::to_string)
+                .collect(),
             frame,
             gripper_closed_at_start: false,
             waypoints: vec![ProgramWaypoint {

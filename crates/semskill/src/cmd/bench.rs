@@ -120,7 +120,7 @@ pub fn run(which: BenchCommand) -> CmdResult {
                 threads,
             };
             bench::study_bench::run(&options, &mut stdout, &|message| {
-                eprintln!("semskill: bench study: {message}")
+                eprintln!("semskill: bench study: {message}");
             })
         }
         BenchCommand::PlannerOne {

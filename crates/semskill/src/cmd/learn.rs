@@ -46,7 +46,7 @@ pub fn run(
             match added {
                 Added::Kept(name) => {
                     check_reach(&library, &name, path, demo, &config)?;
-                    report.push(format!("  {name:<16} from {line}"))
+                    report.push(format!("  {name:<16} from {line}"));
                 }
                 Added::Pruned { duplicate_of } => report.push(format!(
                     "  (pruned)         from {line}: same precondition and effects as `{duplicate_of}`"

@@ -119,7 +119,7 @@ pub fn run(
             let which = limit_name(*limit);
             match solution.stopped_in {
                 Some(planner::Phase::Grounding) => {
-                    eprintln!("semskill: stopped by the {which} while grounding")
+                    eprintln!("semskill: stopped by the {which} while grounding");
                 }
                 _ => eprintln!(
                     "semskill: stopped by the {which} after {} state(s) expanded",

@@ -334,7 +334,10 @@ mod tests {
             .iter()
             .map(|p| p.translation.vector - at.translation.vector)
             .collect();
-        let peak = offsets.iter().map(|d| d.amax()).fold(0.0, f64::max);
+        let peak = offsets
+            .iter()
+            .map(geom::nalgebra::Matrix::amax)
+            .fold(0.0, f64::max);
         assert!(peak > 0.0003 && peak <= 0.001 + 1e-12, "peak {peak}");
         // Smooth: at 240 Hz a 12 Hz wave of 1 mm moves at most 2π·12·1 mm / 240 ≈ 0.31 mm per
         // sample per axis.

@@ -412,7 +412,7 @@ impl<'a> Cursor<'a> {
     }
 
     fn pos(&self) -> Pos {
-        self.peek().map(|t| t.pos).unwrap_or(self.end)
+        self.peek().map_or(self.end, |t| t.pos)
     }
 
     fn expect(&mut self, want: &Tok, what: &str) -> Result<Pos, Error> {
