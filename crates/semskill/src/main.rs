@@ -49,15 +49,8 @@ enum Command {
     },
     /// Print the semantic network at one frame as Graphviz DOT (towers upright), or as SVG.
     Graph {
-        /// A recording or a scene (semskill-demo v1).
-        recording: PathBuf,
-        /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
-        /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
-        #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
-        at: sensing::FramePosition,
-        /// Configuration file (TOML) overriding the embedded defaults.
-        #[arg(long)]
-        config: Option<PathBuf>,
+        #[command(flatten)]
+        frame: FrameArgs,
         /// Write the drawing to this file instead of stdout (replaced atomically).
         #[arg(
             short = 'o',
@@ -197,15 +190,8 @@ enum Command {
     /// Cut a scene (the header and one frame) out of a recording: what the semantic network
     /// believes at that frame, occluded objects included, ready for `problem` and `program`.
     Scene {
-        /// A recording (semskill-demo v1) to cut the scene from.
-        recording: PathBuf,
-        /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
-        /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
-        #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
-        at: sensing::FramePosition,
-        /// Configuration file (TOML) overriding the embedded defaults.
-        #[arg(long)]
-        config: Option<PathBuf>,
+        #[command(flatten)]
+        frame: FrameArgs,
         /// The scene file to write (replaced atomically).
         #[arg(
             short = 'o',
@@ -215,6 +201,20 @@ enum Command {
         )]
         out: PathBuf,
     },
+}
+
+/// One frame of a recording, as `graph` and `scene` name it.
+#[derive(clap::Args, Debug)]
+struct FrameArgs {
+    /// A recording or a scene (semskill-demo v1).
+    recording: PathBuf,
+    /// Which frame: 12 (frame index, 0 = the first after the header), line:63 (file line,
+    /// as `learn` prints them) or t:12.5 (the first frame at or after that time, seconds).
+    #[arg(long, value_name = "FRAME|line:N|t:SECONDS", value_parser = cmd::scene::parse_at, allow_negative_numbers = true)]
+    at: sensing::FramePosition,
+    /// Configuration file (TOML) overriding the embedded defaults.
+    #[arg(long)]
+    config: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -237,13 +237,13 @@ fn main() -> ExitCode {
             keep_non_atomic,
             force,
         ),
-        Command::Graph {
-            recording,
-            at,
-            config,
-            out,
+        Command::Graph { frame, out, svg } => cmd::graph::run(
+            &frame.recording,
+            frame.at,
+            frame.config.as_deref(),
+            out.as_deref(),
             svg,
-        } => cmd::graph::run(&recording, at, config.as_deref(), out.as_deref(), svg),
+        ),
         Command::Problem {
             init,
             goal,
@@ -313,12 +313,9 @@ fn main() -> ExitCode {
         ),
         Command::Config => fsutil::print(&config::default_toml()).map(|()| Code::Success),
         Command::Bench { which } => cmd::bench::run(which),
-        Command::Scene {
-            recording,
-            at,
-            config,
-            out,
-        } => cmd::scene::run(&recording, at, config.as_deref(), &out),
+        Command::Scene { frame, out } => {
+            cmd::scene::run(&frame.recording, frame.at, frame.config.as_deref(), &out)
+        }
     };
     match result {
         Ok(code) => ExitCode::from(code as u8),
