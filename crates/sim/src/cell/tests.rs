@@ -1,0 +1,188 @@
+//! Unit tests of `cell`, beside the code they test.
+
+use super::*;
+
+#[test]
+fn paper_cell_parses_and_has_three_cubes_on_three_spots() {
+    let cell = Cell::paper().expect("embedded cell");
+    assert_eq!(cell.object_ids(), ["cube_yellow", "cube_red", "cube_green"]);
+    assert_eq!(cell.spot_ids(), ["spot_a", "spot_b", "spot_c"]);
+    let header = cell.header();
+    assert_eq!(header.gripper_id, "gripper");
+    assert_eq!(header.spots.len(), 3);
+    assert_eq!(header.classes["cube"].size_m, [0.05, 0.05, 0.05]);
+    assert_eq!(header.robot.as_deref(), Some("doosan-m0609"));
+    // The same layout as the synthetic scenes of `sensing`.
+    assert_eq!(header, sensing::synth::paper_cell_header());
+    assert_eq!(cell.config().camera.noise(), CameraNoise::default());
+    // Wired as robotcode's DRL defaults expect.
+    assert_eq!(cell.config().gripper.wiring, GripperWiring::default());
+}
+
+#[test]
+fn fixed_objects_reach_the_recording_header() {
+    assert!(Cell::paper()
+        .expect("paper")
+        .header()
+        .fixed_objects
+        .is_empty());
+    let text = include_str!("../../../../examples/cells/arc-cell.toml");
+    let arc = Cell::from_toml_str(text, "arc-cell.toml").expect("arc cell");
+    let header = arc.header();
+    assert_eq!(
+        header.fixed_objects.iter().collect::<Vec<_>>(),
+        ["block_spare"]
+    );
+    assert!(header.is_fixed("block_spare", "block") && !header.is_fixed("block_blue", "block"));
+    // Without the flag the spare block is an ordinary object.
+    let plain =
+        Cell::from_toml_str(&text.replace("fixed = true\n", ""), "plain.toml").expect("plain");
+    assert!(plain.header().fixed_objects.is_empty());
+}
+
+#[test]
+fn unknown_field_is_refused() {
+    let text = PAPER_CELL_TOML.replace("reach_m = 0.9", "reach_m = 0.9\nreach_mm = 900");
+    let err = Cell::from_toml_str(&text, "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("reach_mm"), "{err}");
+}
+
+#[test]
+fn undeclared_class_and_bad_quaternion_are_refused() {
+    let text = PAPER_CELL_TOML.replacen("class = \"cube\"", "class = \"ball\"", 1);
+    let err = Cell::from_toml_str(&text, "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("objects[0].class"), "{err}");
+    let text = PAPER_CELL_TOML.replacen(
+        "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+        "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.5, 1.0]",
+        1,
+    );
+    let err = Cell::from_toml_str(&text, "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("spots[1].pose.q"), "{err}");
+}
+
+#[test]
+fn a_validation_error_names_file_line_and_field() {
+    let text = PAPER_CELL_TOML.replacen(
+        "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+        "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.5, 1.0]",
+        1,
+    );
+    let line = 1 + text
+        .lines()
+        .position(|l| l.contains("q = [0.0, 0.0, 0.5, 1.0]"))
+        .unwrap();
+    let err = Cell::from_toml_str(&text, "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!("x.toml:{line}: spots[1].pose.q: ")),
+        "{err}"
+    );
+    let text = PAPER_CELL_TOML.replace("reach_m = 0.9", "reach_m = 0.9\nreach_mm = 900");
+    let line = 1 + text.lines().position(|l| l == "reach_mm = 900").unwrap();
+    let err = Cell::from_toml_str(&text, "x.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.starts_with(&format!("x.toml:{line}: robot.reach_mm: unknown field")),
+        "{err}"
+    );
+}
+
+#[test]
+fn spots_off_the_table_or_out_of_reach_and_a_bad_home_are_refused_by_field() {
+    let cases = [
+        // spot_b lifted off the table surface
+        (
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "p = [0.45, 0.0, 0.1], q = [0.0, 0.0, 0.0, 1.0]",
+            "spots[1].pose.p",
+            "table surface",
+        ),
+        // beyond the table's far edge (x = 0.95)
+        (
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "p = [0.97, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "spots[1].pose.p",
+            "outside the table",
+        ),
+        // on the table, but 0.94 m from the base
+        (
+            "p = [0.45, 0.0, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "p = [0.9, 0.25, 0.0], q = [0.0, 0.0, 0.0, 1.0]",
+            "spots[1].pose.p",
+            "reach",
+        ),
+        (
+            "home = { p = [0.40, 0.0, 0.25]",
+            "home = { p = [0.40, 0.0, -0.05]",
+            "robot.home",
+            "above the table",
+        ),
+    ];
+    for (from, to, field, why) in cases {
+        assert!(PAPER_CELL_TOML.contains(from), "{from}");
+        let text = PAPER_CELL_TOML.replacen(from, to, 1);
+        let err = Cell::from_toml_str(&text, "x.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(field) && err.contains(why), "{to}: {err}");
+    }
+}
+
+#[test]
+fn arrangement_checks() {
+    let cell = Cell::paper().expect("cell");
+    let tower = Arrangement::from_stacks(&[("spot_b", &["cube_green", "cube_red", "cube_yellow"])]);
+    cell.check_arrangement(&tower).expect("tower is valid");
+    assert_eq!(
+        tower.stack_on("spot_b"),
+        ["cube_green", "cube_red", "cube_yellow"]
+    );
+    let poses = cell.arrangement_poses(&tower).expect("poses");
+    let top = poses
+        .iter()
+        .find(|(id, _)| id == "cube_yellow")
+        .expect("yellow");
+    assert!((top.1.translation.z - 0.125).abs() < 1e-12);
+
+    let missing = Arrangement::from_stacks(&[("spot_a", &["cube_red"])]);
+    assert!(cell.check_arrangement(&missing).is_err());
+    let two_on_one = Arrangement::new(vec![
+        Placement {
+            object: "cube_red".into(),
+            on: "spot_a".into(),
+        },
+        Placement {
+            object: "cube_green".into(),
+            on: "spot_a".into(),
+        },
+        Placement {
+            object: "cube_yellow".into(),
+            on: "spot_b".into(),
+        },
+    ]);
+    assert!(cell.check_arrangement(&two_on_one).is_err());
+    let cycle = Arrangement::new(vec![
+        Placement {
+            object: "cube_red".into(),
+            on: "cube_green".into(),
+        },
+        Placement {
+            object: "cube_green".into(),
+            on: "cube_red".into(),
+        },
+        Placement {
+            object: "cube_yellow".into(),
+            on: "spot_b".into(),
+        },
+    ]);
+    assert!(cell.check_arrangement(&cycle).is_err());
+}
