@@ -728,9 +728,13 @@ fn assemble(
         ));
         files.push((dir.join("domain.pddl"), t.domain_text.clone().into_bytes()));
         files.push((dir.join("skills.drl"), t.drl.clone().into_bytes()));
+        // Like `semskill learn`'s: the library records the [drl] its skills.drl was made with,
+        // so `semskill program` on a study library drives the same wiring.
+        let mut library = t.library.clone();
+        library.drl = Some(crate::robot_config::record_of(&config.run.drl)?);
         files.push((
             dir.join("skills.json"),
-            t.library.to_json_string()?.into_bytes(),
+            library.to_json_string()?.into_bytes(),
         ));
         files.push((
             PathBuf::from("scenes").join(format!("{}.jsonl", t.profile.number)),
