@@ -87,6 +87,12 @@ fn a_two_teacher_study_writes_its_directory_and_a_versioned_report() {
     );
     assert_eq!(program.status.code(), Some(0), "{}", stderr(&program));
     assert!(stdout(&program).contains("# Task program"));
+    // The study's libraries record the wiring they were generated with, as `learn`'s do.
+    assert!(
+        stdout(&program).contains("# Robot configuration: as recorded in skills.json."),
+        "{}",
+        stdout(&program)
+    );
 }
 
 #[test]
