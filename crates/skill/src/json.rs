@@ -423,49 +423,28 @@ impl SeqBuilder {
     }
 }
 
-impl ser::SerializeSeq for SeqBuilder {
-    type Ok = OrderedJson;
-    type Error = JsonError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsonError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<OrderedJson, JsonError> {
-        self.finish()
-    }
+/// serde's four sequence shapes all push elements and end as one array.
+macro_rules! seq_shape {
+    ($($shape:ident :: $method:ident),+) => {$(
+        impl ser::$shape for SeqBuilder {
+            type Ok = OrderedJson;
+            type Error = JsonError;
+            fn $method<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsonError> {
+                self.push(value)
+            }
+            fn end(self) -> Result<OrderedJson, JsonError> {
+                self.finish()
+            }
+        }
+    )+};
 }
 
-impl ser::SerializeTuple for SeqBuilder {
-    type Ok = OrderedJson;
-    type Error = JsonError;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsonError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<OrderedJson, JsonError> {
-        self.finish()
-    }
-}
-
-impl ser::SerializeTupleStruct for SeqBuilder {
-    type Ok = OrderedJson;
-    type Error = JsonError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsonError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<OrderedJson, JsonError> {
-        self.finish()
-    }
-}
-
-impl ser::SerializeTupleVariant for SeqBuilder {
-    type Ok = OrderedJson;
-    type Error = JsonError;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, value: &T) -> Result<(), JsonError> {
-        self.push(value)
-    }
-    fn end(self) -> Result<OrderedJson, JsonError> {
-        self.finish()
-    }
-}
+seq_shape!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
 
 struct MapBuilder {
     variant: Option<&'static str>,
@@ -517,35 +496,27 @@ impl ser::SerializeMap for MapBuilder {
     }
 }
 
-impl ser::SerializeStruct for MapBuilder {
-    type Ok = OrderedJson;
-    type Error = JsonError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), JsonError> {
-        self.field(key, value)
-    }
-    fn end(self) -> Result<OrderedJson, JsonError> {
-        self.finish()
-    }
+/// serde's two struct shapes both add named fields and end as one object.
+macro_rules! struct_shape {
+    ($($shape:ident),+) => {$(
+        impl ser::$shape for MapBuilder {
+            type Ok = OrderedJson;
+            type Error = JsonError;
+            fn serialize_field<T: Serialize + ?Sized>(
+                &mut self,
+                key: &'static str,
+                value: &T,
+            ) -> Result<(), JsonError> {
+                self.field(key, value)
+            }
+            fn end(self) -> Result<OrderedJson, JsonError> {
+                self.finish()
+            }
+        }
+    )+};
 }
 
-impl ser::SerializeStructVariant for MapBuilder {
-    type Ok = OrderedJson;
-    type Error = JsonError;
-    fn serialize_field<T: Serialize + ?Sized>(
-        &mut self,
-        key: &'static str,
-        value: &T,
-    ) -> Result<(), JsonError> {
-        self.field(key, value)
-    }
-    fn end(self) -> Result<OrderedJson, JsonError> {
-        self.finish()
-    }
-}
+struct_shape!(SerializeStruct, SerializeStructVariant);
 
 #[cfg(test)]
 mod tests {
