@@ -742,15 +742,18 @@ impl<'a> Parser<'a> {
         let items = self.typed_list(false)?;
         let mut known: FastSet<String> = saved.unwrap_or_default();
         let mut out: Vec<Typed> = Vec::new();
-        for (item, at) in &items {
+        for (item, _) in &items {
             if item.name == "object" {
                 // Built in; declaring it changes nothing.
                 continue;
             }
-            if !known.insert(item.name.clone()) {
-                return Err(self.error(*at, format!("type `{}` declared twice", item.name)));
+            // A type listed again under another parent has several parents (IPC files do
+            // this: storage's `area` is an `object` and a `surface`), as Fast Downward reads
+            // it; listed again under the same parent, it says nothing new.
+            known.insert(item.name.clone());
+            if !out.contains(item) {
+                out.push(item.clone());
             }
-            out.push(item.clone());
         }
         for (item, at) in &items {
             match &item.ty {
@@ -773,24 +776,24 @@ impl<'a> Parser<'a> {
                 }
             }
         }
-        let parents: FastMap<&str, &str> = out
-            .iter()
-            .filter_map(|t| match &t.ty {
-                Type::Name(p) => Some((t.name.as_str(), p.as_str())),
-                Type::Either(_) => None,
-            })
-            .collect();
+        let mut parents: FastMap<&str, Vec<&str>> = FastMap::default();
+        for t in &out {
+            if let Type::Name(p) = &t.ty {
+                parents.entry(t.name.as_str()).or_default().push(p.as_str());
+            }
+        }
         for (item, at) in &items {
-            // Walk up the hierarchy: more steps than there are types means a cycle.
-            let mut current = item.name.as_str();
-            let mut steps = 0;
-            while let Some(p) = parents.get(current) {
-                current = p;
-                steps += 1;
-                if steps > parents.len() {
+            // Search up every parent: reaching the type itself again means a cycle.
+            let mut seen: FastSet<&str> = FastSet::default();
+            let mut stack: Vec<&str> = parents.get(item.name.as_str()).cloned().unwrap_or_default();
+            while let Some(current) = stack.pop() {
+                if current == item.name {
                     return Err(
                         self.error(*at, format!("type `{}` is its own ancestor", item.name))
                     );
+                }
+                if seen.insert(current) {
+                    stack.extend(parents.get(current).into_iter().flatten());
                 }
             }
         }

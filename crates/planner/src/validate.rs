@@ -75,22 +75,21 @@ fn fact_text(fact: &Fact) -> String {
     s
 }
 
-/// The declared type hierarchy: parent of each type (`object` at the top).
+/// The declared type hierarchy: the parents of each type (a type listed under two parents has
+/// both; `object` at the top).
 struct Types<'a> {
-    parent: HashMap<&'a str, &'a str>,
+    parents: HashMap<&'a str, Vec<&'a str>>,
 }
 
 impl<'a> Types<'a> {
     fn new(domain: &'a Domain) -> Types<'a> {
-        let parent = domain
-            .types
-            .iter()
-            .filter_map(|t| match &t.ty {
-                Type::Name(p) => Some((t.name.as_str(), p.as_str())),
-                Type::Either(_) => None,
-            })
-            .collect();
-        Types { parent }
+        let mut parents: HashMap<&str, Vec<&str>> = HashMap::new();
+        for t in &domain.types {
+            if let Type::Name(p) = &t.ty {
+                parents.entry(t.name.as_str()).or_default().push(p.as_str());
+            }
+        }
+        Types { parents }
     }
 
     /// Whether `sub` is `sup` or below it.
@@ -98,15 +97,15 @@ impl<'a> Types<'a> {
         if sup == "object" {
             return true;
         }
-        let mut current = sub;
-        // Bounded walk: a (malformed) cycle cannot loop forever.
-        for _ in 0..=self.parent.len() {
+        // Search up every parent; `seen` keeps a (malformed) cycle from looping forever.
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![sub];
+        while let Some(current) = stack.pop() {
             if current == sup {
                 return true;
             }
-            match self.parent.get(current) {
-                Some(p) => current = p,
-                None => return false,
+            if seen.insert(current) {
+                stack.extend(self.parents.get(current).into_iter().flatten());
             }
         }
         false
