@@ -204,32 +204,27 @@ fn learn_demo_frames() -> Result<(Header, Vec<Frame>), Error> {
     Ok((header, frames))
 }
 
-/// Segments `frames` through a fresh network: the demonstration and the vocabulary.
+/// Segments `frames` through the one learner driver (`skill::learn_frames`, as `semskill learn`
+/// does): the first demonstration and the vocabulary.
 fn segment_in_memory(
     header: &Header,
     frames: &[Frame],
 ) -> Result<(skill::Demonstration, semnet::Vocabulary), Error> {
-    let mut network = SemanticNetwork::new(header, &NetworkConfig::default());
-    let mut segmenter = skill::Segmenter::new("bench");
-    let mut demonstration = None;
-    let segmenting = |e: skill::Error| Error::Demonstration(e.to_string());
-    for (index, frame) in frames.iter().enumerate() {
-        let line = index + 2;
-        segmenter
-            .before_update(line, frame, || network.snapshot())
-            .map_err(segmenting)?;
-        network.update(frame);
-        if let Some(demo) = segmenter
-            .after_update(line, frame, || network.snapshot())
-            .map_err(segmenting)?
-        {
-            demonstration.get_or_insert(demo);
-        }
-    }
-    let demo = demonstration.ok_or_else(|| {
+    let learned = skill::learn_frames(
+        "bench",
+        header,
+        &NetworkConfig::default(),
+        skill::SegmentOptions::default(),
+        frames
+            .iter()
+            .enumerate()
+            .map(|(index, frame)| (index + 2, frame)),
+    )
+    .map_err(|e| Error::Demonstration(e.to_string()))?;
+    let demo = learned.demonstrations.into_iter().next().ok_or_else(|| {
         Error::Demonstration("the demonstration produced no complete skill".into())
     })?;
-    Ok((demo, network.vocabulary()))
+    Ok((demo, learned.vocabulary))
 }
 
 fn learn_bench(min: Duration, out: &mut dyn Write) -> Result<(), Error> {
