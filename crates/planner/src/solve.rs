@@ -464,12 +464,12 @@ mod tests {
     use crate::ground::ground;
 
     const LEARNED: &str = include_str!("../tests/fixtures/learned-domain.pddl");
-    const TOWER: &str = include_str!("../tests/fixtures/learned-tower.pddl");
+    const TOWER: &str = include_str!("../tests/fixtures/learned-problem.pddl");
 
     fn tower() -> (Domain, Problem, Task) {
         let domain = pddl::parse_domain(LEARNED, "learned-domain.pddl").expect("parses");
         let problem =
-            pddl::parse_problem_for_domain(TOWER, "learned-tower.pddl", &domain).expect("parses");
+            pddl::parse_problem_for_domain(TOWER, "learned-problem.pddl", &domain).expect("parses");
         let Ok(Grounded::Task(task)) = ground(&domain, &problem) else {
             panic!("the tower task grounds")
         };

@@ -70,11 +70,6 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The only ignored tests: they need the IPC suites, which semskill may not redistribute, named
-/// by `SEMSKILL_BENCHMARKS` (and fail without it when run with `--ignored`).
-const IGNORED_NEEDS_BENCHMARKS: &str =
-    "needs SEMSKILL_BENCHMARKS (IPC suites are not redistributed)";
-
 #[test]
 fn every_rust_file_says_what_it_is_for_and_no_test_is_ignored() {
     let root = common::root();
@@ -91,9 +86,8 @@ fn every_rust_file_says_what_it_is_for_and_no_test_is_ignored() {
             "{} does not open with a `//!` line",
             file.display()
         );
-        let allowed = format!("{ignore_attribute} = \"{IGNORED_NEEDS_BENCHMARKS}\"]");
         assert!(
-            !text.replace(&allowed, "").contains(&ignore_attribute),
+            !text.contains(&ignore_attribute),
             "{} has an ignored test",
             file.display()
         );

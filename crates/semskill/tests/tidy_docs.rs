@@ -1,5 +1,5 @@
 //! The project stands alone: no file cites the background spec that is not in the repository,
-//! every citation of `docs/method.md §N` or `docs/robot-conventions.md §N` lands on a heading
+//! every section cited in `docs/method.md` or `docs/robot-conventions.md` lands on a heading
 //! of that document, and every `docs/….md` a file names exists. Each rule is shown failing on
 //! a planted violation.
 
@@ -8,8 +8,16 @@ mod common;
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-/// Documents outside the repository that nothing in it may cite.
-const OUTSIDE: [&str; 4] = ["METHOD.md", "ROBOT-LANGUAGES.md", "FORMATS.md", "../shared"];
+/// Documents outside the repository that nothing in it may cite, spelled in pieces so that
+/// this file does not cite them either.
+fn outside() -> [String; 4] {
+    [
+        ["MET", "HOD.md"].concat(),
+        ["ROBOT-", "LANGUAGES.md"].concat(),
+        ["FOR", "MATS.md"].concat(),
+        ["../", "shared"].concat(),
+    ]
+}
 
 /// The section numbers (`7b`, `2.4`) of a Markdown document's `##`/`###` headings.
 fn sections(markdown: &str) -> BTreeSet<String> {
@@ -54,8 +62,8 @@ fn violations(
     doc_exists: &dyn Fn(&str) -> bool,
 ) -> Vec<String> {
     let mut found = Vec::new();
-    for outside in OUTSIDE {
-        if text.contains(outside) {
+    for outside in outside() {
+        if text.contains(&outside) {
             found.push(format!(
                 "{place}: cites `{outside}`, which is not in the repository"
             ));
@@ -120,12 +128,8 @@ fn no_file_cites_what_the_repository_lacks() {
     for top in ["README.md", "ARCHITECTURE.md", "Cargo.toml", ".ci/run"] {
         all.push(root.join(top));
     }
-    let this_file = Path::new(file!()).file_name().unwrap().to_owned();
     let mut found = Vec::new();
     for path in &all {
-        if path.file_name() == Some(this_file.as_os_str()) {
-            continue; // names the outside documents to refuse them
-        }
         let place = path
             .strip_prefix(&root)
             .unwrap_or(path)
@@ -143,12 +147,11 @@ fn a_planted_violation_of_each_rule_is_caught() {
     let conventions: BTreeSet<String> = ["2", "2.4"].map(String::from).into();
     let exists = |name: &str| name == "docs/method.md";
     let check = |text: &str| violations("x.rs", text, &method, &conventions, &exists);
-    assert!(check("// see ../shared/spec")
-        .iter()
-        .any(|v| v.contains("../shared")));
-    assert!(check("// METHOD.md §8")
-        .iter()
-        .any(|v| v.contains("METHOD.md")));
+    let [method_spec, .., shared] = outside();
+    let planted = format!("// see {shared}/spec");
+    assert!(check(&planted).iter().any(|v| v.contains(&shared)));
+    let planted = format!("// {method_spec} §8");
+    assert!(check(&planted).iter().any(|v| v.contains(&method_spec)));
     assert!(check("// docs/method.md §9")
         .iter()
         .any(|v| v.contains("§9")));
@@ -158,9 +161,10 @@ fn a_planted_violation_of_each_rule_is_caught() {
     assert!(check("// robot-conventions.md §2.5")
         .iter()
         .any(|v| v.contains("§2.5")));
-    assert!(check("// docs/formats.md")
+    let missing = ["docs/", "formats.md"].concat();
+    assert!(check(&format!("// {missing}"))
         .iter()
-        .any(|v| v.contains("docs/formats.md")));
+        .any(|v| v.contains(&missing)));
     let fine = "// docs/method.md §7b, §8. method.md §1–2; robot-conventions.md §2.4.";
     assert_eq!(check(fine), Vec::<String>::new());
 }

@@ -4,7 +4,7 @@ use super::*;
 use crate::solve::{solve, Options, Status};
 
 const LEARNED: &str = include_str!("../../tests/fixtures/learned-domain.pddl");
-const TOWER: &str = include_str!("../../tests/fixtures/learned-tower.pddl");
+const TOWER: &str = include_str!("../../tests/fixtures/learned-problem.pddl");
 
 fn without(actions: &[&str]) -> pddl::Domain {
     let mut domain = pddl::parse_domain(LEARNED, "learned-domain.pddl").expect("parses");
