@@ -102,6 +102,13 @@ pub fn read_text(path: &Path) -> CmdResult<String> {
         .or_bad_input()
 }
 
+/// Reads a file's bytes (for checksums), naming it in the error, as [`read_text`].
+pub fn read_bytes(path: &Path) -> CmdResult<Vec<u8>> {
+    std::fs::read(path)
+        .with_context(|| format!("{}: cannot read", path.display()))
+        .or_bad_input()
+}
+
 /// Says on stderr which files of an earlier run a command removed from its output directory.
 pub fn report_removed(dir: &Path, written: &crate::fsutil::Written) {
     let n = written.removed.len();

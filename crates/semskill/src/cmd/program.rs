@@ -59,11 +59,11 @@ pub fn run(
     let plan_text = super::read_text(plan_path)?;
     let plan =
         planner::plan::parse_plan(&plan_text, &plan_path.display().to_string()).or_bad_input()?;
-    let scene_bytes = read_bytes(scene_path)?;
+    let scene_bytes = super::read_bytes(scene_path)?;
     let (scene, vocabulary) = super::ground_scene_bytes(scene_path, &scene_bytes, &config)?;
     let goal = match goal_path {
         Some(path) => {
-            let bytes = read_bytes(path)?;
+            let bytes = super::read_bytes(path)?;
             let (snapshot, _) = super::ground_scene_bytes(path, &bytes, &config)?;
             Some((path, bytes, snapshot))
         }
@@ -170,12 +170,6 @@ fn explicit_drl(path: &Path) -> CmdResult<Option<OrderedJson>> {
 }
 
 /// Reads a file's bytes, naming it in the error (a missing input is bad input).
-fn read_bytes(path: &Path) -> CmdResult<Vec<u8>> {
-    std::fs::read(path)
-        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", path.display()))
-        .or_bad_input()
-}
-
 /// The last component of `path`: what the header names (a directory would make the same
 /// program differ between machines).
 fn file_name(path: &Path) -> String {
