@@ -2,6 +2,8 @@
 //!
 //! - the camera: `world_from_camera` as given, or the mean over every image of the world
 //!   marker's `world_from_marker · marker_from_camera`;
+//! - the spots that have a marker: placed like the camera, at the mean over every image of
+//!   `world_from_camera · camera_from_marker · (spot_from_marker)⁻¹`;
 //! - one frame per image at its time: its objects from their markers (objects not seen left
 //!   out, as the recording format allows), the gripper interpolated from the robot log (position
 //!   linearly, rotation by slerp) and its commanded state of the last sample at or before;
@@ -65,6 +67,57 @@ impl Perceived {
         }
         writer.finish().unwrap_or_default()
     }
+}
+
+/// The map's header with each spot that has a marker placed at the mean over every image of
+/// `world_from_camera · camera_from_marker · (spot_from_marker)⁻¹` (a spread above 10 mm is
+/// reported: the spot moved); a spot marker in no image is refused, as an object's is.
+fn place_spots(
+    map: &MarkerMap,
+    images: &[SeenImage],
+    world_from_camera: Pose,
+    sources: &Sources,
+    reports: &mut Vec<String>,
+) -> Result<Header, Error> {
+    let mut header = map.header.clone();
+    for m in &map.spot_markers {
+        let spot = &mut header.spots[m.spot];
+        let estimates: Vec<Pose> = images
+            .iter()
+            .flat_map(|i| i.markers.iter().filter(|s| s.id == m.id))
+            .map(|s| world_from_camera * s.camera_from_marker * m.spot_from_marker.inverse())
+            .collect();
+        let Some(mean) = mean_pose(&estimates) else {
+            return Err(at(
+                &map.source,
+                Some(m.line),
+                "markers.id",
+                format!(
+                    "marker {} (spot {}) is in none of the {} images of {}: the spot cannot be placed",
+                    m.id,
+                    spot.id,
+                    images.len(),
+                    sources.images
+                ),
+            ));
+        };
+        let spread = estimates
+            .iter()
+            .map(|e| (e.translation.vector - mean.translation.vector).norm())
+            .fold(0.0, f64::max);
+        if spread > 0.01 {
+            reports.push(format!(
+                "{}: marker {} places spot {} up to {:.1} mm from its mean over {} images: did it move?",
+                sources.images,
+                m.id,
+                spot.id,
+                spread * 1e3,
+                estimates.len()
+            ));
+        }
+        spot.world_from_spot = mean;
+    }
+    Ok(header)
 }
 
 /// Aligns a run: `images` in time order with what each shows, the robot log and the presses
@@ -149,6 +202,8 @@ pub fn perceive(
             ));
         }
     }
+
+    let header = place_spots(map, images, world_from_camera, sources, &mut reports)?;
 
     let (first, last) = (robot[0].t, robot[robot.len() - 1].t);
     for w in robot.windows(2) {
@@ -275,7 +330,7 @@ pub fn perceive(
         );
     }
     Ok(Perceived {
-        header: map.header.clone(),
+        header,
         frames,
         world_from_camera,
         reports,

@@ -43,7 +43,8 @@ struct ClassFile {
 #[serde(deny_unknown_fields)]
 struct SpotFile {
     id: String,
-    pose: PoseFile,
+    /// Absent when a `[[markers]]` entry names the spot: its marker places it.
+    pose: Option<PoseFile>,
     size_m: [f64; 2],
 }
 
@@ -51,10 +52,14 @@ struct SpotFile {
 #[serde(deny_unknown_fields)]
 struct MarkerFile {
     id: usize,
-    object: String,
-    class: String,
+    /// An object's marker: `object` and `class` ...
+    object: Option<String>,
+    class: Option<String>,
+    /// ... or a spot's.
+    spot: Option<String>,
     size_m: f64,
     object_from_marker: Option<PoseFile>,
+    spot_from_marker: Option<PoseFile>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -100,8 +105,24 @@ pub struct ObjectMarker {
     pub line: usize,
 }
 
+/// A spot's marker: the spot's pose is found from it (as the world marker places the camera).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpotMarker {
+    pub id: usize,
+    /// Index of the spot in the header's `spots`.
+    pub spot: usize,
+    /// Printed side, black border included, metres.
+    pub size_m: f64,
+    /// The marker in the spot's frame (default: flat on the spot's centre, axes along the
+    /// spot's).
+    pub spot_from_marker: Pose,
+    /// Line of its `[[markers]]` table in the map.
+    pub line: usize,
+}
+
 /// The marker map of a cell (docs/perceive.md): dictionary, the recording header's gripper,
-/// spots and classes, the camera's placement and each object's marker.
+/// spots and classes, the camera's placement, each object's marker and the markers that place
+/// spots.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MarkerMap {
     pub source: String,
@@ -111,6 +132,9 @@ pub struct MarkerMap {
     /// Line of the `[world]` table.
     pub world_line: usize,
     pub markers: Vec<ObjectMarker>,
+    /// Spots placed by a marker; their poses in `header.spots` are the identity until the
+    /// alignment finds them.
+    pub spot_markers: Vec<SpotMarker>,
 }
 
 impl MarkerMap {
@@ -245,9 +269,13 @@ impl MarkerMap {
             for v in spot.size_m {
                 positive(v, "spots.size_m", line)?;
             }
+            let world_from_spot = match &spot.pose {
+                Some(p) => pose(p, "spots.pose", line)?,
+                None => Pose::identity(),
+            };
             spots.push(SpotDecl {
                 id: spot.id.clone(),
-                world_from_spot: pose(&spot.pose, "spots.pose", line)?,
+                world_from_spot,
                 size_m: spot.size_m,
             });
         }
@@ -257,50 +285,114 @@ impl MarkerMap {
             CameraPlacement::WorldMarker { id, .. } => Some(*id),
             CameraPlacement::Given(_) => None,
         };
+        let mut spot_markers: Vec<SpotMarker> = Vec::new();
         for (i, m) in file.markers.iter().enumerate() {
             let line = marker_lines.get(i).copied();
             let id = marker_id(m.id, "markers.id", line)?;
-            if Some(id) == world_id || markers.iter().any(|o| o.id == id) {
+            if Some(id) == world_id
+                || markers.iter().any(|o| o.id == id)
+                || spot_markers.iter().any(|o| o.id == id)
+            {
                 return Err(located(
                     "markers.id",
                     line,
                     format!("marker {id} is mapped twice"),
                 ));
             }
-            if m.object.is_empty()
-                || m.object == file.gripper
-                || spots.iter().any(|s| s.id == m.object)
-                || markers.iter().any(|o| o.object == m.object)
+            let size_m = positive(m.size_m, "markers.size_m", line)?;
+            let (object, class_name) = match (&m.object, &m.class, &m.spot) {
+                (Some(object), Some(class), None) if m.spot_from_marker.is_none() => {
+                    (object, class)
+                }
+                (None, None, Some(spot_id)) if m.object_from_marker.is_none() => {
+                    let Some(spot) = spots.iter().position(|s| &s.id == spot_id) else {
+                        return Err(located(
+                            "markers.spot",
+                            line,
+                            format!("spot {spot_id:?} is not declared under [[spots]]"),
+                        ));
+                    };
+                    if spot_markers.iter().any(|o| o.spot == spot) {
+                        return Err(located(
+                            "markers.spot",
+                            line,
+                            format!("spot {spot_id:?} is given a second marker"),
+                        ));
+                    }
+                    if file.spots[spot].pose.is_some() {
+                        return Err(located(
+                            "markers.spot",
+                            line,
+                            format!(
+                                "spot {spot_id:?} has a pose under [[spots]]: give it a pose or a marker, not both"
+                            ),
+                        ));
+                    }
+                    let spot_from_marker = match &m.spot_from_marker {
+                        Some(p) => pose(p, "markers.spot_from_marker", line)?,
+                        None => Pose::identity(),
+                    };
+                    spot_markers.push(SpotMarker {
+                        id,
+                        spot,
+                        size_m,
+                        spot_from_marker,
+                        line: line.unwrap_or(1),
+                    });
+                    continue;
+                }
+                _ => {
+                    return Err(located(
+                        "markers",
+                        line,
+                        "give either object and class (with an optional object_from_marker), or spot (with an optional spot_from_marker)".into(),
+                    ))
+                }
+            };
+            if object.is_empty()
+                || *object == file.gripper
+                || spots.iter().any(|s| &s.id == object)
+                || markers.iter().any(|o| &o.object == object)
             {
                 return Err(located(
                     "markers.object",
                     line,
                     format!(
-                        "object {:?}: empty, the gripper's or a spot's id, or given a second marker",
-                        m.object
+                        "object {object:?}: empty, the gripper's or a spot's id, or given a second marker"
                     ),
                 ));
             }
-            let Some(class) = classes.get(&m.class) else {
+            let Some(class) = classes.get(class_name) else {
                 return Err(located(
                     "markers.class",
                     line,
-                    format!("class {:?} is not declared under [classes]", m.class),
+                    format!("class {class_name:?} is not declared under [classes]"),
                 ));
             };
-            let size_m = positive(m.size_m, "markers.size_m", line)?;
             let object_from_marker = match &m.object_from_marker {
                 Some(p) => pose(p, "markers.object_from_marker", line)?,
                 None => Pose::translation(0.0, 0.0, class.size_m[2] / 2.0),
             };
             markers.push(ObjectMarker {
                 id,
-                object: m.object.clone(),
-                class: m.class.clone(),
+                object: object.clone(),
+                class: class_name.clone(),
                 size_m,
                 object_from_marker,
                 line: line.unwrap_or(1),
             });
+        }
+        for (i, spot) in file.spots.iter().enumerate() {
+            if spot.pose.is_none() && !spot_markers.iter().any(|m| m.spot == i) {
+                return Err(located(
+                    "spots.pose",
+                    spot_lines.get(i).copied(),
+                    format!(
+                        "missing: spot {:?} needs a pose, or a [[markers]] entry with spot = {:?}",
+                        spot.id, spot.id
+                    ),
+                ));
+            }
         }
         if markers.is_empty() {
             return Err(located(
@@ -322,17 +414,28 @@ impl MarkerMap {
             camera,
             world_line,
             markers,
+            spot_markers,
         })
     }
 
-    /// The printed side of marker `id` (an object's or the world marker), if the map has it.
+    /// The printed side of marker `id` (an object's, a spot's or the world marker), if the map
+    /// has it.
     pub fn size_of(&self, id: usize) -> Option<f64> {
         if let CameraPlacement::WorldMarker { id: w, size_m, .. } = &self.camera {
             if *w == id {
                 return Some(*size_m);
             }
         }
-        self.markers.iter().find(|m| m.id == id).map(|m| m.size_m)
+        self.markers
+            .iter()
+            .find(|m| m.id == id)
+            .map(|m| m.size_m)
+            .or_else(|| {
+                self.spot_markers
+                    .iter()
+                    .find(|m| m.id == id)
+                    .map(|m| m.size_m)
+            })
     }
 }
 
@@ -369,7 +472,71 @@ fn pose_of(p: [f64; 3], q: [f64; 4]) -> Result<Pose, String> {
 pub struct ImageTime {
     pub file: String,
     pub t: f64,
+    /// Its line in `times.csv`; 0 when the time is the file's name ([`times_from_names`]).
     pub line: usize,
+}
+
+/// The time a file name states, in seconds: the name before its extension is seconds with a
+/// decimal point (`1305031102.175304.png`, as the TUM datasets name their images) or integer
+/// nanoseconds (`1403636579763555584.png`, as EuRoC and Kalibr's bag extractor do). No sign,
+/// exponent or other characters: a frame counter such as `frame_000003.png` is not a time.
+fn time_of_name(file: &str) -> Option<f64> {
+    let (stem, _) = file.rsplit_once('.')?;
+    let digits = |s: &str| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit());
+    if digits(stem) {
+        // Nanoseconds: whole seconds and the rest apart, so that 19 digits keep their precision.
+        let ns: u64 = stem.parse().ok()?;
+        return Some((ns / 1_000_000_000) as f64 + (ns % 1_000_000_000) as f64 * 1e-9);
+    }
+    let (whole, fraction) = stem.split_once('.')?;
+    if digits(whole) && digits(fraction) {
+        stem.parse().ok().filter(|t: &f64| t.is_finite())
+    } else {
+        None
+    }
+}
+
+/// The image times of a folder without `times.csv`, from each image file's name (see
+/// [`time_of_name`]; docs/perceive.md): `files` are the folder's image file names, `dir` names
+/// the folder in errors. Returned in time order; a name that is not a time, and two names of
+/// the same time, are refused naming the files.
+pub fn times_from_names(files: &[String], dir: &str) -> Result<Vec<ImageTime>, Error> {
+    let mut out = Vec::with_capacity(files.len());
+    for file in files {
+        let Some(t) = time_of_name(file) else {
+            return Err(at(
+                &format!("{dir}/{file}"),
+                None,
+                "",
+                format!(
+                    "no timestamp: {dir} has no times.csv and the file's name is not a time (seconds as in 1305031102.175304.png, or nanoseconds as in 1403636579763555584.png)"
+                ),
+            ));
+        };
+        out.push(ImageTime {
+            file: file.clone(),
+            t,
+            line: 0,
+        });
+    }
+    if out.is_empty() {
+        return Err(at(dir, None, "", "no PNG or JPEG images in the folder"));
+    }
+    out.sort_by(|a, b| a.t.total_cmp(&b.t).then_with(|| a.file.cmp(&b.file)));
+    for w in out.windows(2) {
+        if w[1].t <= w[0].t {
+            return Err(at(
+                &format!("{dir}/{}", w[1].file),
+                None,
+                "",
+                format!(
+                    "its name's time {} s is {}'s: two images at one time",
+                    w[1].t, w[0].file
+                ),
+            ));
+        }
+    }
+    Ok(out)
 }
 
 /// Parses `times.csv`: a `file,t` header, then one image file name and its time (seconds) per

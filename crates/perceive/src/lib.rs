@@ -1,8 +1,8 @@
 //! A teaching run from a real cell (docs/perceive.md): per-image marker detections, the robot's
 //! TCP log and the button presses, aligned by timestamp into a `semskill-demo` v1 recording.
 //!
-//! - [`inputs`]: the files of a run as text: the marker map (TOML), `times.csv`, the robot log
-//!   and button log (JSON Lines), and detections in `semskill markers --json`'s shape.
+//! - [`inputs`]: the files of a run as text: the marker map (TOML), `times.csv` or the times
+//!   in the images' names, the robot log and button log (JSON Lines), and detections in `semskill markers --json`'s shape.
 //! - [`see`]: the markers of one image, through `vision`'s detector and pose at the map's
 //!   printed sizes.
 //! - [`align`]: the alignment: `world_from_camera` (given or from a world marker), objects from
@@ -18,8 +18,8 @@ pub mod see;
 
 pub use align::{perceive, Options, Perceived};
 pub use inputs::{
-    parse_detections, parse_events, parse_robot_log, parse_times, ButtonPress, ImageTime,
-    MarkerMap, RobotSample, SeenImage, SeenMarker,
+    parse_detections, parse_events, parse_robot_log, parse_times, times_from_names, ButtonPress,
+    ImageTime, MarkerMap, RobotSample, SeenImage, SeenMarker,
 };
 pub use see::{see, see_image};
 

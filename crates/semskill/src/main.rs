@@ -296,7 +296,7 @@ enum Command {
         /// The marker map (TOML): markers to objects, spots, classes, the camera's placement.
         #[arg(long)]
         markers: PathBuf,
-        /// The images, with DIR/times.csv giving each one's time.
+        /// The images, with DIR/times.csv giving each one's time (without it: times in their names).
         #[arg(long, value_name = "DIR")]
         images: PathBuf,
         /// The robot's log (JSON Lines: time, TCP pose, gripper state).

@@ -232,7 +232,7 @@ fn bad_runs_exit_2_naming_the_file_line_and_field_and_write_nothing() {
 
     // A camera without intrinsics.
     let text = spoil("camera.yaml", "camera_matrix:", "camera_matrx:");
-    refused(&rendered, &[], "camera.yaml");
+    refused(&rendered, &[], "camera.yaml: camera_matrix: missing");
     restore("camera.yaml", text);
 
     // An image without a timestamp.
@@ -312,4 +312,94 @@ fn bench_render_times_each_phase_and_detects_every_marker_in_full_view() {
     assert_ne!(all, "0");
     let bad = semskill(dir.path(), &["bench", "render", "--frames", "0"]);
     assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+}
+
+/// Objects' positions by (frame time, object id) in a perceived recording.
+fn object_positions(path: &Path) -> std::collections::BTreeMap<(String, String), Vec<f64>> {
+    let text = std::fs::read_to_string(path).expect("recording");
+    let mut out = std::collections::BTreeMap::new();
+    for line in text.lines().skip(1) {
+        let frame: Value = serde_json::from_str(line).expect("frame");
+        for object in frame["objects"].as_array().expect("objects") {
+            out.insert(
+                (frame["t"].to_string(), object["id"].to_string()),
+                vector(&object["pose"]["p"], 3),
+            );
+        }
+    }
+    out
+}
+
+#[test]
+fn without_times_csv_the_image_names_are_their_times_and_the_lens_is_perceived_from_pixels() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let rendered = small_run(dir.path());
+    // From pixels through the plumb-bob lens, with times.csv.
+    let listed = rendered.join("listed.jsonl");
+    let run = perceive(&rendered, &listed, &[]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    // Near the true poses perceived through the same alignment: within 2 mm across the table.
+    // Not in height: under this lens the world marker's pose (80 mm, near the image's edge,
+    // corners up to 0.15 px from the truth) tilts by about 0.5°, which puts the camera about
+    // 5 mm low and every object about 7 mm low (docs/perceive.md, "Accuracy"); the bound holds
+    // that measured bias and fails if it grows.
+    let truth = rendered.join("truth-perceived.jsonl");
+    let run = perceive(
+        &rendered,
+        &truth,
+        &["--detections", arg(&rendered.join("truth.jsonl"))],
+    );
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    let (seen, known) = (object_positions(&listed), object_positions(&truth));
+    let mut compared = 0;
+    for (key, p) in &seen {
+        let Some(q) = known.get(key) else { continue };
+        let across = (p[0] - q[0]).hypot(p[1] - q[1]);
+        let height = (p[2] - q[2]).abs();
+        assert!(
+            across < 0.002 && height < 0.01,
+            "{key:?}: {:.2} mm across, {:.2} mm in height from the truth",
+            across * 1e3,
+            height * 1e3
+        );
+        compared += 1;
+    }
+    assert!(compared >= 10, "{compared} object poses compared");
+
+    // The same images named by their times in seconds, and no times.csv: the same recording.
+    let images = rendered.join("images");
+    let times = std::fs::read_to_string(images.join("times.csv")).expect("times");
+    std::fs::remove_file(images.join("times.csv")).expect("remove");
+    for row in times.lines().skip(1) {
+        let (file, t) = row.split_once(',').expect("file,t");
+        // An integer name would be nanoseconds: seconds need their decimal point.
+        let name = if t.contains('.') {
+            format!("{t}.png")
+        } else {
+            format!("{t}.0.png")
+        };
+        std::fs::rename(images.join(file), images.join(name)).expect("rename");
+        std::fs::remove_file(images.join(file.replace(".png", ".json"))).expect("truth file");
+    }
+    let named = rendered.join("named.jsonl");
+    let run = perceive(&rendered, &named, &[]);
+    assert_eq!(run.status.code(), Some(0), "{}", stderr(&run));
+    assert_eq!(
+        std::fs::read(&listed).expect("listed"),
+        std::fs::read(&named).expect("named"),
+        "times from the names perceive as times.csv's"
+    );
+
+    // A frame counter is not a time: refused, naming the image.
+    std::fs::write(images.join("frame_000001.png"), b"").expect("write");
+    let out = rendered.join("never.jsonl");
+    let run = perceive(&rendered, &out, &[]);
+    assert_eq!(run.status.code(), Some(2), "{}", stderr(&run));
+    assert!(
+        stderr(&run).contains("frame_000001.png: no timestamp:")
+            && stderr(&run).contains("has no times.csv and the file's name is not a time"),
+        "{}",
+        stderr(&run)
+    );
+    assert!(!out.exists(), "no partial recording");
 }

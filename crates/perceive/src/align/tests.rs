@@ -194,3 +194,92 @@ fn bad_runs_are_refused_naming_the_file_line_and_time() {
     assert!(go(&no_world, &[])
         .starts_with("m.toml:4: world.marker: the world marker 0 is in none of the 3 images"));
 }
+
+#[test]
+fn a_camera_pose_given_in_the_map_places_the_objects_without_a_world_marker() {
+    let (_, images, robot) = run();
+    let given = crate::inputs::tests::MAP.replace(
+        "marker = 0\nsize_m = 0.08\nworld_from_marker = { p = [0.75, 0.22, 0.0], q = [0.0, 0.0, 0.0, 1.0] }",
+        "world_from_camera = { p = [0.45, 0.0, 1.0], q = [1.0, 0.0, 0.0, 0.0] }",
+    );
+    let map = MarkerMap::from_toml_str(&given, "m.toml").expect("map");
+    let CameraPlacement::Given(given) = map.camera else {
+        panic!("{:?}", map.camera)
+    };
+    assert!(given.rotation.angle_to(&camera().rotation) < 1e-12);
+    let out =
+        perceive(&map, &images, &robot, &[], &sources(), &Options::default()).expect("perceived");
+    assert_eq!(out.world_from_camera, given);
+    let yellow = &out.frames[0].objects[0];
+    assert!(
+        (yellow.world_from_object.translation.vector - Vector3::new(0.45, -0.15, 0.025)).norm()
+            < 1e-9
+    );
+    // Marker 0 is now unknown to the map: reported, not used.
+    assert!(
+        out.reports
+            .iter()
+            .any(|r| r.contains("marker 0 is in 2 image(s), the first at t = 0 s")),
+        "{:?}",
+        out.reports
+    );
+}
+
+#[test]
+fn a_spot_with_a_marker_is_placed_where_the_images_see_it() {
+    let (_, mut images, robot) = run();
+    let map = MarkerMap::from_toml_str(&crate::inputs::tests::map_with_spot_marker(), "m.toml")
+        .expect("map");
+    let spot = Pose::from_parts(
+        Translation3::new(0.45, -0.15, 0.0),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), 0.3),
+    );
+    // Seen twice, 2 mm apart: placed at the mean.
+    images[0]
+        .markers
+        .push(seen(5, Pose::translation(0.001, 0.0, 0.0) * spot));
+    images[1]
+        .markers
+        .push(seen(5, Pose::translation(-0.001, 0.0, 0.0) * spot));
+    let out =
+        perceive(&map, &images, &robot, &[], &sources(), &Options::default()).expect("perceived");
+    let placed = &out.header.spots[0];
+    assert_eq!(placed.id, "spot_a");
+    assert!((placed.world_from_spot.translation.vector - spot.translation.vector).norm() < 1e-9);
+    assert!(placed.world_from_spot.rotation.angle_to(&spot.rotation) < 1e-9);
+    assert!(
+        !out.reports.iter().any(|r| r.contains("marker 5")),
+        "{:?}",
+        out.reports
+    );
+    // The recording's header carries the found pose.
+    let text = String::from_utf8(out.to_jsonl()).expect("utf-8");
+    let reader =
+        sensing::RecordingReader::from_reader("out.jsonl", text.as_bytes()).expect("header");
+    let read = &reader.header().spots[0].world_from_spot;
+    assert!((read.translation.vector - spot.translation.vector).norm() < 1e-6);
+    // Moved by 30 mm between images: reported; never seen: refused at its line.
+    images[1].markers.pop();
+    images[1]
+        .markers
+        .push(seen(5, Pose::translation(0.03, 0.0, 0.0) * spot));
+    let out =
+        perceive(&map, &images, &robot, &[], &sources(), &Options::default()).expect("perceived");
+    assert!(
+        out.reports
+            .iter()
+            .any(|r| r
+                .contains("marker 5 places spot spot_a up to 14.5 mm from its mean over 2 images")),
+        "{:?}",
+        out.reports
+    );
+    for image in &mut images {
+        image.markers.retain(|m| m.id != 5);
+    }
+    assert_eq!(
+        perceive(&map, &images, &robot, &[], &sources(), &Options::default())
+            .expect_err("refused")
+            .to_string(),
+        "m.toml:29: markers.id: marker 5 (spot spot_a) is in none of the 3 images of images: the spot cannot be placed"
+    );
+}

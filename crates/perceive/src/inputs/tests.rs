@@ -86,6 +86,55 @@ fn a_bad_marker_map_is_refused_at_its_line_and_field() {
     assert!(error(MarkerMap::from_toml_str(&typo, "m.toml")).starts_with("m.toml:6:"));
 }
 
+/// [`MAP`] with spot_a placed by marker 5 instead of its pose.
+pub(crate) fn map_with_spot_marker() -> String {
+    MAP.replace(
+        "pose = { p = [0.45, -0.15, 0.0], q = [0.0, 0.0, 0.0, 1.0] }\n",
+        "",
+    ) + "\n[[markers]]\nid = 5\nspot = \"spot_a\"\nsize_m = 0.06\n"
+}
+
+#[test]
+fn a_marker_may_place_a_spot_instead_of_its_pose() {
+    let text = map_with_spot_marker();
+    let map = MarkerMap::from_toml_str(&text, "m.toml").expect("map");
+    assert_eq!(map.markers.len(), 2);
+    assert_eq!(
+        map.spot_markers,
+        [SpotMarker {
+            id: 5,
+            spot: 0,
+            size_m: 0.06,
+            spot_from_marker: Pose::identity(),
+            line: 29
+        }]
+    );
+    assert_eq!(map.size_of(5), Some(0.06));
+    // A spot with neither a pose nor a marker, or with both, and a marker naming no spot.
+    let no_pose = MAP.replace(
+        "pose = { p = [0.45, -0.15, 0.0], q = [0.0, 0.0, 0.0, 1.0] }\n",
+        "",
+    );
+    assert_eq!(
+        error(MarkerMap::from_toml_str(&no_pose, "m.toml")),
+        "m.toml:12: spots.pose: missing: spot \"spot_a\" needs a pose, or a [[markers]] entry with spot = \"spot_a\""
+    );
+    let both = format!("{MAP}\n[[markers]]\nid = 5\nspot = \"spot_a\"\nsize_m = 0.06\n");
+    assert!(error(MarkerMap::from_toml_str(&both, "m.toml"))
+        .starts_with("m.toml:30: markers.spot: spot \"spot_a\" has a pose under [[spots]]"));
+    let unknown = text.replace("spot = \"spot_a\"", "spot = \"spot_z\"");
+    assert_eq!(
+        error(MarkerMap::from_toml_str(&unknown, "m.toml")),
+        "m.toml:29: markers.spot: spot \"spot_z\" is not declared under [[spots]]"
+    );
+    let mixed = text.replace("spot = \"spot_a\"", "spot = \"spot_a\"\nclass = \"cube\"");
+    assert!(error(MarkerMap::from_toml_str(&mixed, "m.toml"))
+        .starts_with("m.toml:29: markers: give either object and class"));
+    let twice = format!("{text}\n[[markers]]\nid = 6\nspot = \"spot_a\"\nsize_m = 0.06\n");
+    assert!(error(MarkerMap::from_toml_str(&twice, "m.toml"))
+        .starts_with("m.toml:34: markers.spot: spot \"spot_a\" is given a second marker"));
+}
+
 #[test]
 fn times_are_read_in_order_and_refused_out_of_order() {
     let times = parse_times("file,t\na.png,0.0\nb.png,0.1\n", "times.csv").expect("times");
@@ -105,6 +154,57 @@ fn times_are_read_in_order_and_refused_out_of_order() {
         .starts_with("times.csv:1: the header must be"));
     assert!(error(parse_times("file,t\na.png,soon\n", "times.csv")).starts_with("times.csv:2: t:"));
     assert!(error(parse_times("file,t\na.png,1\na.png,2\n", "times.csv")).contains("listed twice"));
+}
+
+#[test]
+fn without_times_csv_the_names_are_the_times_in_seconds_or_nanoseconds() {
+    let names = |n: &[&str]| n.iter().map(|s| (*s).to_string()).collect::<Vec<_>>();
+    let times = times_from_names(
+        &names(&[
+            "1305031102.5.png",
+            "1305031102.175304.jpg",
+            "1305031103.png",
+        ]),
+        "images",
+    )
+    .expect("times");
+    let order: Vec<&str> = times.iter().map(|t| t.file.as_str()).collect();
+    // Sorted by time; an integer name is nanoseconds.
+    assert_eq!(
+        order,
+        [
+            "1305031103.png",
+            "1305031102.175304.jpg",
+            "1305031102.5.png"
+        ]
+    );
+    assert!((times[0].t - 1.305_031_103).abs() < 1e-15);
+    assert!((times[1].t - 1_305_031_102.175_304).abs() < 1e-6);
+    let ns = times_from_names(&names(&["1403636579763555584.png"]), "images").expect("ns");
+    assert!(
+        (ns[0].t - 1_403_636_579.763_555_6).abs() < 1e-6,
+        "{}",
+        ns[0].t
+    );
+    assert_eq!(ns[0].line, 0);
+    for bad in [
+        "frame_000003.png",
+        "-1.5.png",
+        "1e9.png",
+        "12..png",
+        ".5.png",
+    ] {
+        assert_eq!(
+            error(times_from_names(&names(&["1.png", bad]), "images")),
+            format!("images/{bad}: no timestamp: images has no times.csv and the file's name is not a time (seconds as in 1305031102.175304.png, or nanoseconds as in 1403636579763555584.png)"),
+            "{bad}"
+        );
+    }
+    assert_eq!(
+        error(times_from_names(&names(&["2.5.png", "2.50.jpg"]), "images")),
+        "images/2.50.jpg: its name's time 2.5 s is 2.5.png's: two images at one time"
+    );
+    assert!(error(times_from_names(&[], "images")).contains("no PNG or JPEG images"));
 }
 
 #[test]

@@ -37,10 +37,7 @@ pub fn run(args: &Args) -> CmdResult {
     let camera_text = super::read_text(&args.camera)?;
     // The camera must have intrinsics even when the detections come from a file.
     vision::Camera::from_yaml(&camera_text, &name(&args.camera)).or_bad_input()?;
-    let times_path = args.images.join("times.csv");
-    let times = perceive::parse_times(&super::read_text(&times_path)?, &name(&times_path))
-        .or_bad_input()?;
-    check_images_listed(&args.images, &times, &times_path)?;
+    let times = image_times(&args.images)?;
     let robot = perceive::parse_robot_log(&super::read_text(&args.robot)?, &name(&args.robot))
         .or_bad_input()?;
     let presses = perceive::parse_events(&super::read_text(&args.events)?, &name(&args.events))
@@ -75,12 +72,42 @@ pub fn run(args: &Args) -> CmdResult {
     Ok(Code::Success)
 }
 
-/// Every image file in the folder has a time, and every time names a file there.
-fn check_images_listed(
-    dir: &Path,
-    times: &[perceive::ImageTime],
-    times_path: &Path,
-) -> CmdResult<()> {
+/// Each image's time: from `DIR/times.csv`, which must list every image of the folder and only
+/// those, or, without it, from the images' names (docs/perceive.md).
+fn image_times(dir: &Path) -> CmdResult<Vec<perceive::ImageTime>> {
+    let files = image_files(dir)?;
+    let times_path = dir.join("times.csv");
+    if !times_path.exists() {
+        let files: Vec<String> = files.into_iter().collect();
+        return perceive::times_from_names(&files, &name(dir)).or_bad_input();
+    }
+    let times = perceive::parse_times(&super::read_text(&times_path)?, &name(&times_path))
+        .or_bad_input()?;
+    for file in &files {
+        if !times.iter().any(|t| &t.file == file) {
+            return Err(bad_input(format!(
+                "{}: no timestamp: the image is not listed in {}",
+                dir.join(file).display(),
+                times_path.display()
+            )));
+        }
+    }
+    for t in &times {
+        if !files.contains(&t.file) {
+            return Err(bad_input(format!(
+                "{}:{}: file: {} is not an image in {}",
+                times_path.display(),
+                t.line,
+                t.file,
+                dir.display()
+            )));
+        }
+    }
+    Ok(times)
+}
+
+/// The PNG and JPEG files of a folder, by name.
+fn image_files(dir: &Path) -> CmdResult<std::collections::BTreeSet<String>> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| bad_input(format!("{}: cannot read the folder: {e}", dir.display())))?;
     let mut files = std::collections::BTreeSet::new();
@@ -93,30 +120,10 @@ fn check_images_listed(
             files.insert(file);
         }
     }
-    for file in &files {
-        if !times.iter().any(|t| &t.file == file) {
-            return Err(bad_input(format!(
-                "{}: no timestamp: the image is not listed in {}",
-                dir.join(file).display(),
-                times_path.display()
-            )));
-        }
-    }
-    for t in times {
-        if !files.contains(&t.file) {
-            return Err(bad_input(format!(
-                "{}:{}: file: {} is not an image in {}",
-                times_path.display(),
-                t.line,
-                t.file,
-                dir.display()
-            )));
-        }
-    }
-    Ok(())
+    Ok(files)
 }
 
-/// The images' markers from a detections file: one line per image of times.csv.
+/// The images' markers from a detections file: one line per image.
 fn from_detections(path: &Path, times: &[perceive::ImageTime]) -> CmdResult<Vec<SeenImage>> {
     let mut by_name =
         perceive::parse_detections(&super::read_text(path)?, &name(path)).or_bad_input()?;
@@ -139,7 +146,7 @@ fn from_detections(path: &Path, times: &[perceive::ImageTime]) -> CmdResult<Vec<
         .collect()
 }
 
-/// The images' markers, detected in each image listed in times.csv.
+/// The images' markers, detected in each image.
 fn detect(
     dir: &Path,
     camera_text: &str,
