@@ -468,3 +468,91 @@ fn bench_study_times_every_phase_against_a_one_thread_baseline_and_checks_determ
     let bad = semskill(&["bench", "study", "--threads", "0"]);
     assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
 }
+
+#[test]
+fn bench_markers_measures_ours_and_opencv_on_the_same_frames() {
+    let python = common::tools::python();
+    let out = semskill(&[
+        "bench",
+        "markers",
+        "--frames",
+        "2",
+        "--python",
+        python.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("bench markers: 2 rendered 1280x720 frames"),
+        "{report}"
+    );
+    // Both detectors' rows: detection rate, false detections, then the error and time columns.
+    for name in ["semskill ", "OpenCV (ArUco, subpix, IPPE_SQUARE) "] {
+        let row = report
+            .lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("{name:?} row in {report}"));
+        let columns: Vec<&str> = row[name.len()..].split_whitespace().collect();
+        // detected, false, corner px, max px, three bins of "mm / deg", ms per frame.
+        assert_eq!(columns.len(), 4 + 3 * 3 + 1, "{row}");
+        let rate: f64 = columns[0].trim_end_matches('%').parse().unwrap();
+        let corner: f64 = columns[2].parse().unwrap();
+        let ms: f64 = columns[13].parse().unwrap();
+        assert!(rate > 0.0 && corner.is_finite() && ms > 0.0, "{row}");
+        if name == "semskill " {
+            // Ours on its own frames: every marker, no false one, sub-pixel corners.
+            assert_eq!(columns[0], "100.0%", "{row}");
+            assert_eq!(columns[1], "0", "{row}");
+            assert!(corner < 0.5, "{row}");
+        }
+    }
+    let versus = report
+        .lines()
+        .find_map(|l| l.strip_prefix("semskill's corners against OpenCV's: "))
+        .unwrap_or_else(|| panic!("the comparison line in {report}"));
+    let corners: usize = versus
+        .rsplit_once("over ")
+        .and_then(|(_, n)| n.strip_suffix(" corners"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{versus}"));
+    // At most the 2 frames' 6 markers' 4 corners each, found by both.
+    assert!(corners > 0 && corners <= 48, "{versus}");
+    let bad = semskill(&["bench", "markers", "--frames", "0"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
+}
+
+#[test]
+fn bench_ros_round_trips_the_session_and_exports_every_executed_study_run() {
+    let out = semskill(&["bench", "ros", "--frames", "300"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("session: 300 frames (0.2 min at 30 Hz), 3 cubes;"),
+        "{report}"
+    );
+    for step in [
+        "baseline: read the recording's JSON Lines",
+        "export: recording -> MCAP (network included)",
+        "import: MCAP -> recording",
+    ] {
+        assert!(
+            report.lines().any(|l| l.starts_with(step)),
+            "{step} in {report}"
+        );
+    }
+    // The rate is printed against its target (met or not: speed is not tested here).
+    let rate = report
+        .lines()
+        .filter_map(|l| l.strip_prefix("import: "))
+        .find(|l| l.contains("TF messages/s on one core (target >= 10000: "))
+        .unwrap_or_else(|| panic!("the import rate line in {report}"));
+    assert!(rate.contains("export of the session: "), "{rate}");
+    let runs = report
+        .lines()
+        .find_map(|l| l.strip_prefix("study runs: "))
+        .unwrap_or_else(|| panic!("the study runs line in {report}"));
+    let count: usize = runs.split_whitespace().next().unwrap().parse().unwrap();
+    assert!(count >= 1, "{runs}");
+    let bad = semskill(&["bench", "ros", "--frames", "2"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
+}

@@ -403,6 +403,119 @@ fn rendered_frame_gives_the_true_poses_as_opencv_does() {
     }
 }
 
+/// Writes a colour PNG (the grey image tinted, blue-green) and a grey JPEG (quality 95) of a
+/// grey PNG with OpenCV, beside it.
+const CONVERT_SCRIPT: &str = r#"
+import sys, cv2, numpy as np
+for path in sys.argv[1:]:
+    grey = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
+    colour = cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR).astype(np.float64)
+    colour *= np.array([1.0, 0.9, 0.6])
+    cv2.imwrite(path.replace(".png", "-colour.png"), colour.clip(0, 255).astype(np.uint8))
+    cv2.imwrite(path.replace(".png", ".jpg"), grey, [cv2.IMWRITE_JPEG_QUALITY, 95])
+"#;
+
+#[test]
+fn every_dictionary_in_grey_and_colour_png_and_jpeg_gives_one_line_per_image_in_order() {
+    let dir = tempfile::tempdir().unwrap();
+    // Neither the photos' sizes nor 1280x720, with a lens.
+    let yaml = "image_width: 1000\nimage_height: 600\ncamera_matrix:\n  rows: 3\n  cols: 3\n  data: [820, 0, 498.5, 0, 818, 301.2, 0, 0, 1]\ndistortion_model: plumb_bob\ndistortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [-0.1, 0.04, 0.0004, -0.0002, 0]\n";
+    std::fs::write(dir.path().join("cam.yaml"), yaml).unwrap();
+    let camera = vision::Camera::from_yaml(yaml, "cam.yaml").unwrap();
+    let size = 0.05;
+    let scene = vision::render::Scene::new(camera, size);
+    let mut truths = Vec::new();
+    let mut greys = Vec::new();
+    for (k, dictionary) in vision::Dictionary::ALL.into_iter().enumerate() {
+        let count = dictionary.codes().len();
+        // Two markers of the dictionary, its first and one high in its table.
+        let poses = [
+            (
+                k % count,
+                facing(-0.12, -0.04, 0.55, Vector3::new(1.0, 0.3, 0.0), 0.4),
+            ),
+            (
+                (count - 1 - 3 * k) % count,
+                facing(0.1, 0.06, 0.8, Vector3::new(0.2, 1.0, 0.0), 0.6),
+            ),
+        ];
+        let printed: Vec<vision::render::Printed> = poses
+            .iter()
+            .map(|(id, pose)| vision::render::Printed::marker(dictionary, *id, *pose))
+            .collect();
+        let mut image = vision::render::blur(&scene.render(&printed), 0.6);
+        vision::render::add_noise(&mut image, 1.5, k as u64);
+        let path = dir.path().join(format!("{}.png", dictionary.name()));
+        std::fs::write(&path, image.to_png()).unwrap();
+        greys.push(path);
+        truths.push((dictionary, poses));
+    }
+    let paths: Vec<&str> = greys.iter().map(|p| p.to_str().unwrap()).collect();
+    let converted = tools::run_python(CONVERT_SCRIPT, &paths);
+    assert!(converted.status.success(), "{}", stderr(&converted));
+    for (grey, (dictionary, poses)) in greys.iter().zip(&truths) {
+        let images = [
+            grey.clone(),
+            grey.with_file_name(format!("{}-colour.png", dictionary.name())),
+            grey.with_extension("jpg"),
+        ];
+        let mut args = vec!["markers".to_string()];
+        args.extend(images.iter().map(|p| p.display().to_string()));
+        args.extend(
+            [
+                "--camera",
+                "cam.yaml",
+                "--dictionary",
+                dictionary.name(),
+                "--size-m",
+                "0.05",
+                "--json",
+            ]
+            .map(String::from),
+        );
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let output = semskill(dir.path(), &args);
+        assert!(output.status.success(), "{}", stderr(&output));
+        let text = stdout(&output);
+        let lines: Vec<Value> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        assert_eq!(lines.len(), 3, "one line per image: {text}");
+        for (line, image) in lines.iter().zip(&images) {
+            let what = format!("{} in {}", dictionary.name(), image.display());
+            assert_eq!(
+                line["image"],
+                image.to_str().unwrap(),
+                "{what}: in the order given"
+            );
+            let markers = line["markers"].as_array().unwrap();
+            assert_eq!(markers.len(), 2, "{what}: {line}");
+            for (id, truth) in poses {
+                let found = markers
+                    .iter()
+                    .find(|m| m["id"] == *id)
+                    .unwrap_or_else(|| panic!("{what}: marker {id} in {line}"));
+                let corners: Vec<[f64; 2]> =
+                    serde_json::from_value(found["corners"].clone()).unwrap();
+                for (a, b) in corners.iter().zip(&scene.corners(truth)) {
+                    assert!(
+                        distance(*a, *b) < 0.5,
+                        "{what}: marker {id}: corner {a:?}, truth {b:?}"
+                    );
+                }
+                let p: Vec<f64> =
+                    serde_json::from_value(found["camera_from_marker"]["p"].clone()).unwrap();
+                let error = (Vector3::new(p[0], p[1], p[2]) - truth.translation.vector).norm();
+                assert!(
+                    error < 0.01 * truth.translation.vector.norm(),
+                    "{what}: marker {id}: {error} m"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn the_table_lists_each_marker_with_its_position() {
     let dir = tempfile::tempdir().unwrap();

@@ -383,6 +383,13 @@ fn bad_bags_are_exit_2_naming_file_topic_time_and_field() {
         &[],
         "topic /buttons, stamp 1700000002.033333333 s: data: unknown button `pause`",
     );
+    // A stamp earlier than the frame before it.
+    refused(
+        d,
+        &rosbags_bag(d, "backwards"),
+        &[],
+        "topic /tf, stamp 1700000002.333333333 s: gripper: header.stamp: time goes backwards (after stamp 1700000003.300000000 s)",
+    );
     // A topic named on the command line that the bag lacks.
     let ok = rosbags_bag(d, "ok");
     refused(

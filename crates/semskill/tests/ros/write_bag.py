@@ -1,4 +1,4 @@
-"""Writes a rosbag2 MCAP bag of a semskill-demo recording with the independent rosbags package: the gripper on /tf in the world, the cubes on /tf through a camera frame hung on /tf_static, the gripper state on /gripper, the buttons on /buttons. argv: RECORDING BAG_DIR MODE (ok, no-gripper, int-buttons, bad-button)."""
+"""Writes a rosbag2 MCAP bag of a semskill-demo recording with the independent rosbags package: the gripper on /tf in the world, the cubes on /tf through a camera frame hung on /tf_static, the gripper state on /gripper, the buttons on /buttons. argv: RECORDING BAG_DIR MODE (ok, no-gripper, int-buttons, bad-button, backwards: frame 100's gripper transform stamped 1 s early)."""
 import json, sys
 from rosbags.rosbag2 import Writer, StoragePlugin
 from rosbags.typesys import Stores, get_typestore
@@ -48,7 +48,7 @@ with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         tfs(BASE, 'world', 'camera', CAM_P, CAM_Q),
         tfs(BASE, 'world', 'base_link', [0, 0, 0], [0, 0, 0, 1])])))
     closed = None
-    for line in lines[1:]:
+    for index, line in enumerate(lines[1:]):
         f = json.loads(line)
         ns = BASE + round(f['t'] * 1e9)
         if grip is not None and f['gripper']['closed'] != closed:
@@ -61,7 +61,8 @@ with Writer(out, version=9, storage_plugin=StoragePlugin.MCAP) as w:
                 text = 'pause' if mode == 'bad-button' else f['event']
                 w.write(btn, ns, cdr(String(data=text)))
         g = f['gripper']['pose']
-        transforms = [tfs(ns, 'world', 'gripper', g['p'], g['q'])]
+        stamp = ns - 10**9 if mode == 'backwards' and index == 100 else ns
+        transforms = [tfs(stamp, 'world', 'gripper', g['p'], g['q'])]
         for o in f['objects']:
             # Seen by the camera: camera_from_object = inverse(world_from_camera) world_from_object.
             ip, iq = inverse(CAM_P, CAM_Q)
