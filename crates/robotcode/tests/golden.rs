@@ -267,3 +267,55 @@ fn golden_krl() {
     config.gripper.open_output = 10;
     golden_target(Target::Krl, &config);
 }
+
+/// The code blocks of docs/robot-code.md tagged `lang`, as lists of lines.
+fn doc_examples(doc: &str, lang: &str) -> Vec<Vec<String>> {
+    let fence = format!("```{lang}\n");
+    doc.split(fence.as_str())
+        .skip(1)
+        .map(|rest| {
+            rest.split("```")
+                .next()
+                .unwrap_or("")
+                .lines()
+                .map(str::to_string)
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_examples_in_docs_robot_code_are_the_backends_own_lines() {
+    let doc = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../docs/robot-code.md"),
+    )
+    .expect("docs/robot-code.md");
+    for (lang, golden) in [
+        ("drl", "stack_param_frame.drl"),
+        ("urscript", "skills.script"),
+        ("rapid", "skills.mod"),
+        ("krl", "skills.src"),
+    ] {
+        let examples = doc_examples(&doc, lang);
+        assert_eq!(
+            examples.len(),
+            1,
+            "one {lang} example in docs/robot-code.md"
+        );
+        let text = std::fs::read_to_string(golden_path(golden)).expect("golden");
+        let lines: Vec<&str> = text.lines().collect();
+        // In the golden's order, `…` standing for lines left out.
+        let mut at = 0;
+        for line in examples[0].iter().filter(|l| l.trim() != "…") {
+            match lines[at..].iter().position(|l| l == line) {
+                Some(i) => at += i + 1,
+                None => panic!("{lang}: `{line}` is not a line of {golden} (in this order)"),
+            }
+        }
+    }
+    // The .dat line the KRL section quotes.
+    let dat = std::fs::read_to_string(golden_path("skills.dat")).expect("golden");
+    let quoted = "DECL E6POS SEMSKILL_W1_1={X 0.0000, Y 0.0000, Z 250.0000, A -90.0000,\nB 0.0000, C -180.0000}";
+    assert!(doc.contains(quoted), "docs/robot-code.md quotes skills.dat");
+    assert!(dat.contains(&quoted.replace('\n', " ")), "skills.dat");
+}

@@ -159,7 +159,8 @@ enum Command {
         /// Scene of the arrangement the plan starts from (its poses are bound to the calls).
         #[arg(long)]
         scene: PathBuf,
-        /// Configuration file (TOML): its [network] and [drl] sections apply.
+        /// Configuration file (TOML): its [network] section and the language's ([drl], or
+        /// [target.NAME] for --target NAME) apply.
         #[arg(long)]
         config: Option<PathBuf>,
         /// Write the task program to this file instead of stdout (replaced atomically).
@@ -174,16 +175,17 @@ enum Command {
         /// from --scene: every precondition holds, step by step).
         #[arg(long)]
         goal: Option<PathBuf>,
-        /// Use the --config file's [drl] values where they contradict the configuration the
+        /// Use the --config file's [drl] (or [target.NAME]) values where they contradict the configuration the
         /// skills were learned with (recorded in skills.json), with a warning per field.
         #[arg(long)]
         override_config: bool,
         /// Robot language of the code: drl (Doosan, the default), urscript (Universal Robots),
-        /// rapid (ABB), krl (KUKA); by default the one skills.json records.
+        /// rapid (ABB), krl (KUKA); by default the one skills.json records. Another language
+        /// than the recorded one takes its [target.NAME] section of --config, or its defaults.
         #[arg(long, value_name = "LANG", value_parser = parse_target)]
         target: Option<robotcode::Target>,
     },
-    /// Run the simulated study of the paper: eight virtual teachers, 448 plans, executed.
+    /// Run the simulated study of the paper: eight virtual teachers, 448 runs, every plan executed.
     Study {
         /// Output directory (checked before any work). semskill replaces only the files its
         /// manifest there lists; a directory holding anything else is refused unless --force.
@@ -198,7 +200,8 @@ enum Command {
         /// Simulated cell (TOML, docs/simulator.md); the paper's cell by default.
         #[arg(long)]
         cell: Option<PathBuf>,
-        /// Configuration file (TOML): its [network], [drl] and [problem] sections apply.
+        /// Configuration file (TOML): its [network], [problem] and the language's ([drl], or
+        /// [target.NAME] for --target NAME) sections apply.
         #[arg(long)]
         config: Option<PathBuf>,
         /// Write into an output directory that holds files semskill did not write (they are
@@ -244,7 +247,8 @@ enum Command {
         /// Simulated cell (TOML, docs/simulator.md); the paper's cell by default.
         #[arg(long)]
         cell: Option<PathBuf>,
-        /// Configuration file (TOML): its [network] and [drl] sections apply.
+        /// Configuration file (TOML): its [network] section and the language's ([drl], or
+        /// [target.NAME] for --target NAME) apply.
         #[arg(long)]
         config: Option<PathBuf>,
         /// Port to listen on (0: any free port; the URL printed names it).

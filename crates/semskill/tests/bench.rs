@@ -468,3 +468,51 @@ fn bench_study_times_every_phase_against_a_one_thread_baseline_and_checks_determ
     let bad = semskill(&["bench", "study", "--threads", "0"]);
     assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
 }
+
+#[test]
+fn bench_robotcode_emits_and_interprets_every_language_with_the_commands_of_drl() {
+    let out = semskill(&["bench", "robotcode", "--teachers", "2"]);
+    let stdout = text(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        stdout,
+        text(&out.stderr)
+    );
+    // Two teachers: teacher #2's library and its two executed plans (as bench study's).
+    assert!(
+        stdout.contains("1 skill module(s), 2 task program(s) of the study"),
+        "{stdout}"
+    );
+    let mut moves = Vec::new();
+    for language in ["drl", "urscript", "rapid", "krl"] {
+        let row = fields(row(&stdout, &format!("{language} ")));
+        // language, module ms, program ms, interpret ms, bytes, moves, emit/DRL, interp/DRL.
+        assert_eq!(row.len(), 8, "{row:?}");
+        let bytes: usize = row[4].parse().unwrap();
+        assert!(bytes > 1000, "{language}: a program of {bytes} bytes");
+        moves.push(row[5].to_string());
+        if language == "drl" {
+            assert_eq!(&row[6..], ["1.00", "1.00"], "DRL is the baseline");
+        }
+        assert!(
+            stdout.contains(&format!("{language:<9} interprets the 2 programs in"))
+                && stdout.contains("s of simulated execution"),
+            "{stdout}"
+        );
+    }
+    // Each language's programs make as many moves (the bench fails on other commands).
+    assert!(
+        moves.iter().all(|m| *m == moves[0] && m != "0"),
+        "{moves:?}"
+    );
+
+    let bad = semskill(&["bench", "robotcode", "--teachers", "9"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad.stderr));
+    assert!(
+        text(&bad.stderr).contains("--teachers"),
+        "{}",
+        text(&bad.stderr)
+    );
+}

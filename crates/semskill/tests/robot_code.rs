@@ -1,8 +1,8 @@
 //! End-to-end tests of the four robot languages through the real binary: `learn` and `program`
 //! with `--target`, every program run through its language's interpreter against the DRL one,
 //! the RAPID modules checked by rapidchecker (an independent checker, run as an external tool),
-//! configurations a language cannot express refused before any file is written, and a study
-//! executed in KRL.
+//! configurations a language cannot express refused before any file is written, each
+//! language's `[target.NAME]` section reaching its code, and a study executed in every language.
 
 mod common;
 
@@ -299,10 +299,10 @@ fn a_configuration_a_language_cannot_express_is_refused_before_any_file_is_writt
 }
 
 #[test]
-fn a_study_in_krl_executes_every_plan_as_the_drl_study() {
+fn a_study_in_every_language_executes_every_plan_as_the_drl_study() {
     let dir = tempfile::tempdir().unwrap();
     let mut tables = Vec::new();
-    for target in ["drl", "krl"] {
+    for target in ["drl", "urscript", "rapid", "krl"] {
         let out = dir.path().join(target);
         let run = semskill(
             dir.path(),
@@ -339,6 +339,18 @@ fn a_study_in_krl_executes_every_plan_as_the_drl_study() {
             "{target}: {executed}"
         );
         tables.push(table);
+        // Each plan's program is written in the study's language (and executed from it).
+        let extension = Target::from_name(target, "target").unwrap().extension();
+        assert!(
+            out.join(format!("teachers/2/skills.{extension}")).is_file(),
+            "{target}"
+        );
+        if target != "krl" {
+            assert!(
+                out.join(format!("programs/2/1_2.{extension}")).is_file(),
+                "{target}"
+            );
+        }
         if target == "krl" {
             assert!(out.join("teachers/2/skills.src").is_file());
             assert!(out.join("teachers/2/skills.dat").is_file());
@@ -348,5 +360,240 @@ fn a_study_in_krl_executes_every_plan_as_the_drl_study() {
             assert!(json.contains("\"target\": \"krl\""));
         }
     }
-    assert_eq!(tables[0], tables[1], "the same report in both languages");
+    for (target, table) in ["urscript", "rapid", "krl"].iter().zip(&tables[1..]) {
+        assert_eq!(&tables[0], table, "{target}: the same report as DRL's");
+    }
+}
+
+#[test]
+fn every_command_with_a_target_offers_the_four_languages_in_its_help() {
+    // The issue's first complaint: `semskill learn --help` offered no target.
+    for command in ["learn", "program", "study", "studio"] {
+        let run = semskill(&root(), &[command, "--help"]);
+        assert_eq!(run.status.code(), Some(0), "{command}: {}", stderr(&run));
+        let help = stdout(&run);
+        assert!(help.contains("--target <LANG>"), "{command}:\n{help}");
+        for target in Target::ALL {
+            assert!(
+                help.contains(target.name()),
+                "{command} --help: {target}\n{help}"
+            );
+        }
+        assert!(help.contains("[target.NAME]"), "{command}:\n{help}");
+    }
+}
+
+/// Every language's section of one configuration file, each with its own values, so that a
+/// value reaching the wrong language shows.
+const SECTIONS: &str = "\
+[target.drl]
+linear_speed_mm_s = 110.0
+linear_accel_mm_s2 = 210.0
+transit_height_mm = 260.0
+park = [300.0, -400.0, 310.0, 0.0, 180.0, 0.0]
+[target.drl.gripper]
+tool_output = false
+output = 3
+settle_s = 0.31
+
+[target.urscript]
+linear_speed_mm_s = 120.0
+linear_accel_mm_s2 = 220.0
+transit_height_mm = 270.0
+park = [300.0, -400.0, 320.0, 0.0, 180.0, 0.0]
+[target.urscript.gripper]
+tool_output = false
+output = 4
+settle_s = 0.32
+
+[target.rapid]
+linear_speed_mm_s = 130.0
+linear_accel_mm_s2 = 230.0
+transit_height_mm = 280.0
+park = [300.0, -400.0, 330.0, 0.0, 180.0, 0.0]
+[target.rapid.gripper]
+tool_output = false
+output = 5
+settle_s = 0.33
+
+[target.krl]
+linear_speed_mm_s = 140.0
+linear_accel_mm_s2 = 240.0
+transit_height_mm = 290.0
+park = [300.0, -400.0, 340.0, 0.0, 180.0, 0.0]
+[target.krl.gripper]
+tool_output = false
+output = 6
+settle_s = 0.34
+";
+
+#[test]
+fn each_target_section_reaches_its_language_and_no_other() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("site.toml");
+    std::fs::write(&config, SECTIONS).unwrap();
+    let plan = tower_plan(dir.path(), &learn(dir.path(), Target::Drl));
+    for (i, target) in Target::ALL.into_iter().enumerate() {
+        let i = i as f64;
+        let (speed, accel, transit, park_z, output, settle) = (
+            0.110 + 0.010 * i,
+            0.210 + 0.010 * i,
+            260.0 + 10.0 * i,
+            310.0 + 10.0 * i,
+            3 + i as u8,
+            0.31 + 0.01 * i,
+        );
+        let out = dir.path().join(format!("site_{target}"));
+        let run = semskill(
+            &root(),
+            &[
+                "learn",
+                &example("demonstrations.jsonl"),
+                "--out",
+                arg(&out),
+                "--config",
+                arg(&config),
+                "--target",
+                target.name(),
+            ],
+        );
+        assert_eq!(run.status.code(), Some(0), "{target}: {}", stderr(&run));
+        // The transit height is written in the module's header, in each language's comment.
+        let module = read_code(target, &out.join("skills"));
+        let transit_line = match target {
+            Target::Urscript => format!("{:.6} m", transit / 1000.0),
+            _ => format!("{transit:.4} mm"),
+        };
+        assert!(
+            module.main().contains(&transit_line),
+            "{target}: no {transit_line}:\n{}",
+            module.main()
+        );
+        // The program uses the section skills.json records; what it sends the robot is the
+        // section's speeds, acceleration, park pose and wiring.
+        let stem = dir.path().join(format!("site_tower_{target}"));
+        let run = program(
+            &out.join("skills.json"),
+            &plan,
+            &stem.with_extension(target.extension()),
+            &[],
+        );
+        assert_eq!(run.status.code(), Some(0), "{target}: {}", stderr(&run));
+        let code = read_code(target, &stem);
+        let wiring = robotcode::GripperWiring {
+            tool_output: false,
+            output,
+            ..RobotConfig::default().gripper
+        };
+        let mut robot = RecordingController::default();
+        target
+            .run(&code, &wiring, &mut robot)
+            .unwrap_or_else(|e| panic!("{target}: {e}"));
+        let park = geom::pose_from_posx([300.0, -400.0, park_z, 0.0, 180.0, 0.0]);
+        let (mut parked, mut outputs, mut settles) = (0, 0, 0);
+        for event in &robot.events {
+            match event {
+                ControllerEvent::Move {
+                    world_from_tcp,
+                    speed_m_per_s,
+                    accel_m_per_s2,
+                    ..
+                } => {
+                    assert!(
+                        (speed_m_per_s - speed).abs() < 1e-9
+                            && (accel_m_per_s2 - accel).abs() < 1e-9,
+                        "{target}: a move at {speed_m_per_s} m/s, {accel_m_per_s2} m/s²"
+                    );
+                    if geom::translation_distance(world_from_tcp, &park) < 1e-6
+                        && geom::rotation_angle_between(world_from_tcp, &park) < 1e-6
+                    {
+                        parked += 1;
+                    }
+                }
+                ControllerEvent::Output { tool, index, .. } => {
+                    assert!(!tool && *index == output, "{target}: {event:?}");
+                    outputs += 1;
+                }
+                ControllerEvent::Wait(s) => {
+                    if (s - settle).abs() < 1e-9 {
+                        settles += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(parked, 10, "{target}: parked after each of the 10 calls");
+        assert!(
+            outputs >= 10 && settles == outputs,
+            "{target}: {outputs} outputs, {settles} settles"
+        );
+    }
+}
+
+#[test]
+fn a_skill_name_too_long_for_the_language_is_refused_before_any_file_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let drl = learn(dir.path(), Target::Drl);
+    let plan = tower_plan(dir.path(), &drl);
+    let json = std::fs::read_to_string(drl.join("skills.json")).unwrap();
+    let plan_text = std::fs::read_to_string(&plan).unwrap();
+    assert!(json.contains("\"name\": \"stack\""), "{json}");
+    // 29 characters: a RAPID name (at most 32), not a KRL one (at most 24); 33: neither.
+    for (name, target, refused) in [
+        ("stack_a_cube_onto_another_one", Target::Krl, true),
+        ("stack_a_cube_onto_another_one", Target::Rapid, false),
+        ("stack_a_cube_onto_another_cube_x", Target::Rapid, false),
+        ("stack_a_cube_onto_another_cube_xy", Target::Rapid, true),
+    ] {
+        let work = tempfile::tempdir_in(dir.path()).unwrap();
+        let skills = work.path().join("skills.json");
+        std::fs::write(
+            &skills,
+            json.replace("\"name\": \"stack\"", &format!("\"name\": \"{name}\"")),
+        )
+        .unwrap();
+        let renamed_plan = work.path().join("tower.plan");
+        std::fs::write(
+            &renamed_plan,
+            plan_text.replace("(stack ", &format!("({name} ")),
+        )
+        .unwrap();
+        let stem = work.path().join("tower");
+        let out = stem.with_extension(target.extension());
+        let run = program(&skills, &renamed_plan, &out, &["--target", target.name()]);
+        if refused {
+            assert_eq!(
+                run.status.code(),
+                Some(2),
+                "{name} in {target}: {}",
+                stdout(&run)
+            );
+            let message = stderr(&run);
+            // The library's name, said against the library.
+            assert!(
+                message.contains(&format!("{}: skill name: {name:?}", skills.display()))
+                    && message.contains(&format!("{} characters long", name.len()))
+                    && message.contains(&format!("at most {}", target.max_name_len())),
+                "{name} in {target}: {message}"
+            );
+            for ext in target.extensions() {
+                assert!(
+                    !stem.with_extension(ext).exists(),
+                    "{name}: nothing written"
+                );
+            }
+        } else {
+            assert_eq!(
+                run.status.code(),
+                Some(0),
+                "{name} in {target}: {}",
+                stderr(&run)
+            );
+            assert!(
+                std::fs::read_to_string(&out)
+                    .unwrap()
+                    .contains(&format!("PROC {name}(")),
+                "{name}"
+            );
+        }
+    }
 }

@@ -163,7 +163,15 @@ pub fn run(
     );
     let code = target
         .emit_task_program(&programs, &calls, &choice.config, Some(&header), &stem)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", plan_path.display()))
+        .map_err(|e| {
+            // A skill or parameter name the language cannot write is the library's; the rest
+            // (reach, calls) is the plan's.
+            let file = match e {
+                robotcode::Error::Identifier { .. } | robotcode::Error::Skill { .. } => skills_path,
+                _ => plan_path,
+            };
+            anyhow::anyhow!("{}: {e}", file.display())
+        })
         .or_bad_input()?;
     let text = code.main();
     match output {
