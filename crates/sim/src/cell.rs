@@ -518,21 +518,71 @@ impl Cell {
     ) -> Result<Vec<(String, Pose)>, Error> {
         self.check_arrangement(arrangement)?;
         let mut poses: BTreeMap<String, Pose> = BTreeMap::new();
+        let lift = |height: f64| geom::nalgebra::Translation3::new(0.0, 0.0, height / 2.0);
         for spot in &self.config.spots {
             // Bottom surface pose of the next object in the stack.
             let mut world_from_base = spot.pose.pose();
             for object in arrangement.stack_on(&spot.id) {
                 let height = self.object_size(&object).map_or(0.0, |s| s[2]);
-                let lift = geom::nalgebra::Translation3::new(0.0, 0.0, height / 2.0);
-                let world_from_object = world_from_base * lift;
+                let world_from_object = world_from_base * lift(height);
                 poses.insert(object.clone(), world_from_object);
-                // A part in a container stands on its floor, centred in the cavity (capacity 1).
+                if self.container(&object).is_some() {
+                    // Its parts stand on its floor, one per slot in object id order; nothing
+                    // stands on them (check_arrangement).
+                    let inside = arrangement.placements.iter().filter(|p| p.on == object);
+                    for (slot, part) in inside.enumerate() {
+                        let Some(world_from_slot) =
+                            self.slot_pose(&object, world_from_object, slot)
+                        else {
+                            continue;
+                        };
+                        let part_height = self.object_size(&part.object).map_or(0.0, |s| s[2]);
+                        poses.insert(part.object.clone(), world_from_slot * lift(part_height));
+                    }
+                    break;
+                }
                 let up = self.support_height_m(&object).unwrap_or(height / 2.0);
                 world_from_base =
                     world_from_object * geom::nalgebra::Translation3::new(0.0, 0.0, up);
             }
         }
         Ok(poses.into_iter().collect())
+    }
+
+    /// Where slot `slot` of container `id` (its centre at `world_from_container`) is: on its
+    /// floor, the inner footprint's x cut into `capacity` equal lengths, each slot at the middle
+    /// of one, first at −x (docs/simulator.md). `None` for a part or a slot past the capacity.
+    pub fn slot_pose(&self, id: &str, world_from_container: Pose, slot: usize) -> Option<Pose> {
+        let class = self.class_of(id)?;
+        let cavity = class.container.as_ref()?;
+        let n = cavity.capacity as usize;
+        if slot >= n {
+            return None;
+        }
+        let pitch = cavity.inner_m[0] / n as f64;
+        let x = -cavity.inner_m[0] / 2.0 + (slot as f64 + 0.5) * pitch;
+        let z = cavity.decl().floor_m(class.size_m[2]) - class.size_m[2] / 2.0;
+        Some(world_from_container * geom::nalgebra::Translation3::new(x, 0.0, z))
+    }
+
+    /// The first slot of container `id` (at `world_from_container`) with no part's centre over
+    /// it among `parts` (world poses): where the next part goes.
+    pub fn free_slot(
+        &self,
+        id: &str,
+        world_from_container: Pose,
+        parts: &[Pose],
+    ) -> Option<(usize, Pose)> {
+        let cavity = self.container(id)?;
+        let half = cavity.inner_m[0] / cavity.capacity as f64 / 2.0;
+        (0..cavity.capacity as usize).find_map(|slot| {
+            let at = self.slot_pose(id, world_from_container, slot)?;
+            let taken = parts.iter().any(|p| {
+                let local = at.inverse_transform_point(&p.translation.vector.into());
+                local.x.abs() < half && local.y.abs() < cavity.inner_m[1] / 2.0
+            });
+            (!taken).then_some((slot, at))
+        })
     }
 }
 
@@ -718,15 +768,35 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
                     ),
                 ));
             }
-            // One part per container, centred in the cavity: slots for more are not modelled.
-            if container.capacity != 1 {
-                return Err((
-                    format!("{field}.capacity"),
-                    format!(
-                        "the simulator holds one part per container, found {}",
-                        container.capacity
-                    ),
-                ));
+            // Parts stand in slots along the cavity's x (docs/simulator.md): every part class
+            // must fit one slot, whichever way it is turned about z.
+            if container.capacity == 0 {
+                return Err((format!("{field}.capacity"), "must be at least 1".into()));
+            }
+            let widest = c
+                .classes
+                .iter()
+                .filter(|(_, k)| k.container.is_none())
+                .map(|(part, k)| (part, k.size_m[0].max(k.size_m[1])))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            if let Some((part, width)) = widest {
+                let pitch = container.inner_m[0] / container.capacity as f64;
+                if width > pitch + 1e-9 || width > container.inner_m[1] + 1e-9 {
+                    let fits = (container.inner_m[0] / width + 1e-9).floor() as u32;
+                    return Err((
+                        format!("{field}.capacity"),
+                        format!(
+                            "{} parts do not fit: slots along inner_m[0] = {} m are {pitch:.4} m wide, a {part} is {width} m across ({})",
+                            container.capacity,
+                            container.inner_m[0],
+                            if width > container.inner_m[1] + 1e-9 {
+                                format!("wider than inner_m[1] = {} m", container.inner_m[1])
+                            } else {
+                                format!("at most {fits} fit")
+                            }
+                        ),
+                    ));
+                }
             }
         }
     }
@@ -785,6 +855,14 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
 }
 
 fn check_arrangement(c: &CellConfig, placements: &[Placement]) -> Result<(), String> {
+    let capacity_of = |id: &str| {
+        c.objects
+            .iter()
+            .find(|o| o.id == id)
+            .and_then(|o| c.classes.get(&o.class))
+            .and_then(|class| class.container.as_ref())
+            .map(|k| k.capacity)
+    };
     let objects: BTreeSet<&str> = c.objects.iter().map(|o| o.id.as_str()).collect();
     let spots: BTreeSet<&str> = c.spots.iter().map(|s| s.id.as_str()).collect();
     let mut placed = BTreeSet::new();
@@ -805,17 +883,23 @@ fn check_arrangement(c: &CellConfig, placements: &[Placement]) -> Result<(), Str
         if p.on == p.object {
             return Err(format!("{} is on itself", p.object));
         }
-        if !supports.insert(p.on.as_str()) {
+        // A container holds up to its capacity, side by side in its slots.
+        if !supports.insert(p.on.as_str()) && capacity_of(p.on.as_str()).is_none() {
             return Err(format!("two objects rest directly on {}", p.on));
         }
     }
-    let is_container = |id: &str| {
-        c.objects
-            .iter()
-            .find(|o| o.id == id)
-            .and_then(|o| c.classes.get(&o.class))
-            .is_some_and(|class| class.container.is_some())
-    };
+    for (container, capacity) in c.objects.iter().filter_map(|o| {
+        let class = c.classes.get(&o.class)?;
+        Some((o.id.as_str(), class.container.as_ref()?.capacity))
+    }) {
+        let inside = placements.iter().filter(|p| p.on == container).count();
+        if inside > capacity as usize {
+            return Err(format!(
+                "{container} holds {inside} parts, more than its capacity {capacity}"
+            ));
+        }
+    }
+    let is_container = |id: &str| capacity_of(id).is_some();
     for p in placements {
         // A container stands on a spot; what is inside one holds nothing up.
         if is_container(&p.object) && !spots.contains(p.on.as_str()) {

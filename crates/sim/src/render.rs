@@ -319,7 +319,55 @@ struct MarkerPlacement {
     size_m: f64,
     /// The white label it is printed on (the top face, or one cell of quiet zone around it).
     label_m: f64,
+    /// The label's outline: a square of `label_m`, a cylinder's top disc, a tray's floor.
+    outline: Outline,
     world_from_marker: Pose,
+}
+
+/// The outline of a marker's white label, centred on the marker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Outline {
+    /// A square of side `label_m` (a box's top face, the world marker's quiet zone).
+    Square,
+    /// A disc of diameter `label_m` (a cylinder's top face).
+    Disc,
+    /// A rectangle along the marker's x and y (a container's floor), `label_m` its longer side.
+    Rect([f64; 2]),
+}
+
+/// Segments around a cylinder: at 40 mm and 1 m, each chord is within 0.1 px of the circle.
+const CYLINDER_SEGMENTS: usize = 48;
+
+/// The marker an object carries (docs/rendering.md): its printed side, its label and
+/// `object_from_marker`. A box's lies on its top face, a cylinder's on its top disc (small
+/// enough for its corners to stay on the disc), a container's on the floor of its cavity.
+fn object_marker(cell: &Cell, config: &RenderConfig, id: &str) -> (f64, f64, Outline, Pose) {
+    let Some(class) = cell.class_of(id) else {
+        let side = config.marker_size_m;
+        return (side, side, Outline::Square, Pose::identity());
+    };
+    let [x, y, z] = class.size_m;
+    if let Some(cavity) = &class.container {
+        let [ix, iy] = cavity.inner_m;
+        let floor = cavity.decl().floor_m(z) - z / 2.0;
+        let side = config.marker_size_m.min(ix.min(iy));
+        return (
+            side,
+            ix.max(iy),
+            Outline::Rect([ix, iy]),
+            Pose::translation(0.0, 0.0, floor),
+        );
+    }
+    let top = Pose::translation(0.0, 0.0, z / 2.0);
+    match class.shape {
+        crate::cell::ShapeConfig::Cylinder => {
+            // The marker's diagonal within 92 % of the diameter (a white rim around its corners),
+            // its side rounded down to 0.1 mm as a printed size.
+            let side = config.marker_size_m.min((6500.0 * x).floor() / 10_000.0);
+            (side, x, Outline::Disc, top)
+        }
+        crate::cell::ShapeConfig::Box => (config.marker_size_m, x.min(y), Outline::Square, top),
+    }
 }
 
 /// A cell's renderer: the camera, the materials, and the lens remap (plumb-bob only).
@@ -462,10 +510,11 @@ impl Renderer {
             }
             if k == 0 {
                 // Each marker's label alone: how many pixels it would tag unhidden.
+                // A disc label is several quads: their union.
                 own = (1..=u16::MAX)
                     .map_while(|tag| {
-                        let quad = quads.iter().find(|q| q.tag == tag)?;
-                        Some(canvas.coverage(quad, &lens))
+                        let label: Vec<&Quad> = quads.iter().filter(|q| q.tag == tag).collect();
+                        (!label.is_empty()).then(|| canvas.coverage(&label, &lens))
                     })
                     .collect();
                 tags = canvas.tag;
@@ -509,13 +558,15 @@ impl Renderer {
             let Some((_, _, pose)) = state.objects.iter().find(|(o, _, _)| o == object) else {
                 continue;
             };
-            let size = self.cell.object_size(object).unwrap_or([0.0; 3]);
+            let (size_m, label_m, outline, object_from_marker) =
+                object_marker(&self.cell, &self.config, object);
             out.push(MarkerPlacement {
                 id: *id,
                 object: Some(object.clone()),
-                size_m: self.config.marker_size_m,
-                label_m: size[0].min(size[1]),
-                world_from_marker: pose * Translation3::new(0.0, 0.0, size[2] / 2.0),
+                size_m,
+                label_m,
+                outline,
+                world_from_marker: pose * object_from_marker,
             });
         }
         let wm = &self.config.world_marker;
@@ -525,6 +576,7 @@ impl Renderer {
             object: None,
             size_m: wm.size_m,
             label_m: wm.size_m * (n + 2.0) / n,
+            outline: Outline::Square,
             world_from_marker: wm.world_from_marker,
         });
         out
@@ -691,14 +743,64 @@ impl Renderer {
                 side: n,
                 margin,
             });
+            let material = materials.len() - 1;
             let h = label / 2.0;
-            // Top-left, top-right, bottom-right, bottom-left as printed (marker y up).
-            let corners = [(-h, h), (h, h), (h, -h), (-h, -h)]
-                .map(|(x, y)| (m.world_from_marker * Point3::new(x, y, lift)).coords);
-            // Printed order runs clockwise seen from above: reverse for an upward normal.
-            let rev = [corners[3], corners[2], corners[1], corners[0]];
-            let st = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
-            push(rev, st, materials.len() - 1, tag, quads);
+            // Face coordinates of a point of the marker plane: s right, t down as printed.
+            let st_of = |x: f64, y: f64| [(x + h) / label, (h - y) / label];
+            let at = |x: f64, y: f64| (m.world_from_marker * Point3::new(x, y, lift)).coords;
+            match m.outline {
+                Outline::Square => {
+                    // Top-left, top-right, bottom-right, bottom-left as printed (marker y up).
+                    let corners = [(-h, h), (h, h), (h, -h), (-h, -h)].map(|(x, y)| at(x, y));
+                    // Printed order runs clockwise seen from above: reverse for an upward normal.
+                    let rev = [corners[3], corners[2], corners[1], corners[0]];
+                    let st = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+                    push(rev, st, material, tag, quads);
+                }
+                Outline::Rect([ix, iy]) => {
+                    // The marker with one cell of quiet zone is the tagged label (what
+                    // `visible` measures: the walls hide the floor's edges, not the marker);
+                    // the rest of the floor is four white strips around it.
+                    let (hx, hy) = (ix / 2.0, iy / 2.0);
+                    let q = (m.size_m * (n + 2) as f64 / n as f64 / 2.0).min(hx).min(hy);
+                    let pieces = [
+                        (-q, -q, q, q, tag),
+                        (-hx, -hy, -q, hy, 0),
+                        (q, -hy, hx, hy, 0),
+                        (-q, -hy, q, -q, 0),
+                        (-q, q, q, hy, 0),
+                    ];
+                    for (x0, y0, x1, y1, piece_tag) in pieces {
+                        let local = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)];
+                        push(
+                            local.map(|(x, y)| at(x, y)),
+                            local.map(|(x, y)| st_of(x, y)),
+                            material,
+                            piece_tag,
+                            quads,
+                        );
+                    }
+                }
+                Outline::Disc => {
+                    // A fan of quads from the centre, two segments each, counter-clockwise.
+                    let rim = disc(h, CYLINDER_SEGMENTS);
+                    for pair in (0..CYLINDER_SEGMENTS).step_by(2) {
+                        let local = [
+                            (0.0, 0.0),
+                            rim[pair],
+                            rim[pair + 1],
+                            rim[(pair + 2) % CYLINDER_SEGMENTS],
+                        ];
+                        push(
+                            local.map(|(x, y)| at(x, y)),
+                            local.map(|(x, y)| st_of(x, y)),
+                            material,
+                            tag,
+                            quads,
+                        );
+                    }
+                }
+            }
         }
 
         // The objects' other faces, grey by object.
@@ -706,11 +808,31 @@ impl Renderer {
             let size = self.cell.object_size(id).unwrap_or([0.05; 3]);
             materials.push(Material::Flat(0.55 + 0.1 * (k % 3) as f64));
             let material = materials.len() - 1;
-            boxed(pose, size, |face, corners| {
-                if face != 4 {
+            let class = self.cell.class_of(id);
+            let shape = class.map_or(crate::cell::ShapeConfig::Box, |c| c.shape);
+            if let Some(cavity) = class.and_then(|c| c.container.as_ref()) {
+                // An open box: outer sides and bottom, the rim, the inner walls (the floor is
+                // the marker's label).
+                boxed(pose, size, |face, corners| {
+                    if face != 4 {
+                        push(corners, UNIT, material, 0, quads);
+                    }
+                });
+                tray(pose, size, cavity, |corners| {
                     push(corners, UNIT, material, 0, quads);
-                }
-            });
+                });
+            } else if shape == crate::cell::ShapeConfig::Cylinder {
+                // The side and the bottom (the top is the marker's label).
+                cylinder(pose, size, CYLINDER_SEGMENTS, |corners| {
+                    push(corners, UNIT, material, 0, quads);
+                });
+            } else {
+                boxed(pose, size, |face, corners| {
+                    if face != 4 {
+                        push(corners, UNIT, material, 0, quads);
+                    }
+                });
+            }
         }
 
         // The gripper: housing above the pads, and the two pads at their gap.
@@ -781,6 +903,87 @@ fn boxed(pose: &Pose, size: [f64; 3], mut face: impl FnMut(usize, [Vector3<f64>;
     ];
     for (i, corners) in faces.into_iter().enumerate() {
         face(i, corners);
+    }
+}
+
+/// `n` points on a circle of `radius` about the origin, counter-clockwise from +x.
+fn disc(radius: f64, n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            (radius * a.cos(), radius * a.sin())
+        })
+        .collect()
+}
+
+/// `corners` in the order whose normal, `(c1 − c0) × (c3 − c0)`, points along `outward`.
+fn facing(corners: [Vector3<f64>; 4], outward: Vector3<f64>) -> [Vector3<f64>; 4] {
+    let normal = (corners[1] - corners[0]).cross(&(corners[3] - corners[0]));
+    if normal.dot(&outward) >= 0.0 {
+        corners
+    } else {
+        [corners[3], corners[2], corners[1], corners[0]]
+    }
+}
+
+/// Calls `face(corners)` for the side facets and the bottom of an upright cylinder of `size`
+/// (`[diameter, diameter, height]`) centred at `pose`, corners counter-clockwise seen from
+/// outside; its top is left to the marker's label.
+fn cylinder(pose: &Pose, size: [f64; 3], n: usize, mut face: impl FnMut([Vector3<f64>; 4])) {
+    let (r, hz) = (size[0] / 2.0, size[2] / 2.0);
+    let rim = disc(r, n);
+    let p = |(x, y): (f64, f64), z: f64| (pose * Point3::new(x, y, z)).coords;
+    let down = pose.rotation * -Vector3::z();
+    for i in 0..n {
+        let (a, b) = (rim[i], rim[(i + 1) % n]);
+        let out = pose.rotation * Vector3::new(a.0 + b.0, a.1 + b.1, 0.0);
+        face(facing([p(a, -hz), p(b, -hz), p(b, hz), p(a, hz)], out));
+    }
+    for pair in (0..n).step_by(2) {
+        let fan = [(0.0, 0.0), rim[pair], rim[pair + 1], rim[(pair + 2) % n]];
+        face(facing(fan.map(|q| p(q, -hz)), down));
+    }
+}
+
+/// Calls `face(corners)` for the rim and the four inner walls of a container of outer `size`
+/// centred at `pose` (its outer faces are [`boxed`]'s), corners counter-clockwise seen from
+/// where they face: the rim up, each inner wall toward the cavity's centre.
+fn tray(
+    pose: &Pose,
+    size: [f64; 3],
+    cavity: &crate::cell::ContainerConfig,
+    mut face: impl FnMut([Vector3<f64>; 4]),
+) {
+    let [hx, hy, hz] = size.map(|s| s / 2.0);
+    let [ix, iy] = cavity.inner_m.map(|s| s / 2.0);
+    let floor = cavity.decl().floor_m(size[2]) - hz;
+    let p = |x: f64, y: f64, z: f64| (pose * Point3::new(x, y, z)).coords;
+    let up = pose.rotation * Vector3::z();
+    // The rim: four strips between the outer and the inner outline.
+    let strips = [
+        [(ix, -hy), (hx, -hy), (hx, hy), (ix, hy)],
+        [(-hx, -hy), (-ix, -hy), (-ix, hy), (-hx, hy)],
+        [(-ix, iy), (ix, iy), (ix, hy), (-ix, hy)],
+        [(-ix, -hy), (ix, -hy), (ix, -iy), (-ix, -iy)],
+    ];
+    for strip in strips {
+        face(facing(strip.map(|(x, y)| p(x, y, hz)), up));
+    }
+    // The inner walls, from the floor to the rim, facing inward.
+    let walls = [
+        ((ix, -iy), (ix, iy), -Vector3::x()),
+        ((-ix, -iy), (-ix, iy), Vector3::x()),
+        ((-ix, iy), (ix, iy), -Vector3::y()),
+        ((-ix, -iy), (ix, -iy), Vector3::y()),
+    ];
+    for ((ax, ay), (bx, by), inward) in walls {
+        let corners = [
+            p(ax, ay, floor),
+            p(bx, by, floor),
+            p(bx, by, hz),
+            p(ax, ay, hz),
+        ];
+        face(facing(corners, pose.rotation * inward));
     }
 }
 
@@ -864,15 +1067,15 @@ pub fn marker_map_toml(cell: &Cell, config: &RenderConfig) -> String {
         );
     }
     for (i, object) in c.objects.iter().enumerate() {
-        let height = c.classes.get(&object.class).map_or(0.0, |k| k.size_m[2]);
+        let (size_m, _, _, object_from_marker) = object_marker(cell, config, &object.id);
         let _ = write!(
             s,
             "\n[[markers]]\nid = {}\nobject = {}\nclass = {}\nsize_m = {}\nobject_from_marker = {}\n",
             config.first_object_marker + i,
             quote(&object.id),
             quote(&object.class),
-            config.marker_size_m,
-            pose_toml(&Pose::translation(0.0, 0.0, height / 2.0))
+            size_m,
+            pose_toml(&object_from_marker)
         );
     }
     s

@@ -370,14 +370,25 @@ impl Session<'_> {
                 .world
                 .object_pose(target)
                 .ok_or_else(|| self.fail(&action, "no such spot or object"))?;
-            // An object's top, or a container's floor (what goes "on" a tray goes into it).
+            // An object's top, or a container's floor (what goes "on" a tray goes into it,
+            // into its next free slot: docs/simulator.md).
             let up = cell
                 .support_height_m(target)
                 .unwrap_or_else(|| cell.object_size(target).map_or(0.0, |s| s[2] / 2.0));
-            (
-                pose.translation.vector + Vector3::new(0.0, 0.0, up),
-                pose.rotation,
-            )
+            let others: Vec<Pose> = self
+                .world
+                .object_poses()
+                .into_iter()
+                .filter(|(id, _, _)| id != &held && id != target)
+                .map(|(_, _, p)| p)
+                .collect();
+            match cell.free_slot(target, pose, &others) {
+                Some((_, slot)) => (slot.translation.vector, pose.rotation),
+                None => (
+                    pose.translation.vector + Vector3::new(0.0, 0.0, up),
+                    pose.rotation,
+                ),
+            }
         };
         let yaw = self.aligned_yaw(&support_rotation);
         // The cube hangs in the fingers as grasped: aim its centre, not the TCP.

@@ -244,9 +244,15 @@ fn bad_shapes_and_containers_are_refused_by_field() {
         ),
         (
             "capacity = 1",
-            "capacity = 2",
+            "capacity = 3",
             "classes.tray.container.capacity",
-            "one part per container",
+            "3 parts do not fit",
+        ),
+        (
+            "capacity = 1",
+            "capacity = 0",
+            "classes.tray.container.capacity",
+            "at least 1",
         ),
         (
             "capacity = 1",
@@ -280,7 +286,8 @@ fn container_arrangements_are_checked() {
     };
     with(&[("cylinder_1", "tray_1")]).expect("a part in a tray");
     let err = |changes: &[(&str, &str)]| with(changes).unwrap_err().to_string();
-    assert!(err(&[("cylinder_1", "tray_1"), ("cylinder_2", "tray_1")]).contains("two objects"));
+    assert!(err(&[("cylinder_1", "tray_1"), ("cylinder_2", "tray_1")])
+        .contains("tray_1 holds 2 parts, more than its capacity 1"));
     assert!(err(&[("tray_1", "cube_2")]).contains("container: it stands on a spot"));
     assert!(
         err(&[("cylinder_1", "tray_1"), ("cylinder_2", "cylinder_1")])
@@ -312,4 +319,71 @@ fn container_arrangements_are_checked() {
     // On the tray's 8 mm floor, centred.
     assert!((z("cube_2") - 0.033).abs() < 1e-12, "{}", z("cube_2"));
     assert!((z("tray_2") - 0.015).abs() < 1e-12);
+}
+
+#[test]
+fn a_container_of_capacity_two_holds_two_parts_in_slots_along_its_x() {
+    let text = KITTING_TOML.replacen("capacity = 1", "capacity = 2", 1);
+    let cell = Cell::from_toml_str(&text, "k.toml").expect("two 50 mm parts fit 110 mm");
+    let mut a = cell.initial_arrangement();
+    for p in &mut a.placements {
+        if p.object == "cylinder_1" || p.object == "cube_2" {
+            p.on = "tray_1".into();
+        }
+    }
+    let poses = cell
+        .arrangement_poses(&Arrangement::new(a.placements.clone()))
+        .expect("poses");
+    let at = |id: &str| {
+        poses
+            .iter()
+            .find(|(o, _)| o == id)
+            .expect(id)
+            .1
+            .translation
+            .vector
+    };
+    let tray = at("tray_1");
+    // Slots at ∓27.5 mm along the tray's x, in object id order: cube_2 first.
+    assert!(
+        (at("cube_2") - tray - geom::nalgebra::Vector3::new(-0.0275, 0.0, 0.018)).norm() < 1e-12
+    );
+    assert!(
+        (at("cylinder_1") - tray - geom::nalgebra::Vector3::new(0.0275, 0.0, 0.018)).norm() < 1e-12
+    );
+    // The next free slot after the first part is the second; none after both.
+    let world_from_tray = poses.iter().find(|(o, _)| o == "tray_1").expect("tray").1;
+    let cube = poses.iter().find(|(o, _)| o == "cube_2").expect("cube").1;
+    let cylinder = poses
+        .iter()
+        .find(|(o, _)| o == "cylinder_1")
+        .expect("cylinder")
+        .1;
+    assert_eq!(
+        cell.free_slot("tray_1", world_from_tray, &[]).map(|s| s.0),
+        Some(0)
+    );
+    assert_eq!(
+        cell.free_slot("tray_1", world_from_tray, &[cube])
+            .map(|s| s.0),
+        Some(1)
+    );
+    assert_eq!(
+        cell.free_slot("tray_1", world_from_tray, &[cube, cylinder]),
+        None
+    );
+    // A third part is over the capacity.
+    for p in &mut a.placements {
+        if p.object == "cylinder_2" {
+            p.on = "tray_1".into();
+        }
+    }
+    let err = cell
+        .check_arrangement(&Arrangement::new(a.placements))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("tray_1 holds 3 parts, more than its capacity 2"),
+        "{err}"
+    );
 }

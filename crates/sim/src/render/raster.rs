@@ -141,17 +141,19 @@ impl Canvas {
         }
     }
 
-    /// The pixels `quad` covers on this canvas with nothing in front of it (what
-    /// [`Canvas::draw`] at offset 0 would tag, were it alone).
-    pub fn coverage(&self, quad: &Quad, lens: &Pinhole) -> usize {
-        let Some(v) = screen(quad, lens, [0.0, 0.0]) else {
-            return 0;
-        };
+    /// The pixels `quads` cover on this canvas with nothing in front of them (what
+    /// [`Canvas::draw`] at offset 0 would tag, were they alone).
+    pub fn coverage(&self, quads: &[&Quad], lens: &Pinhole) -> usize {
         let mut covered = std::collections::BTreeSet::new();
-        for (a, b, c) in [(&v[0], &v[1], &v[2]), (&v[0], &v[2], &v[3])] {
-            scan(self.width, self.height, a, b, c, |i, _, _, _| {
-                covered.insert(i);
-            });
+        for quad in quads {
+            let Some(v) = screen(quad, lens, [0.0, 0.0]) else {
+                continue;
+            };
+            for (a, b, c) in [(&v[0], &v[1], &v[2]), (&v[0], &v[2], &v[3])] {
+                scan(self.width, self.height, a, b, c, |i, _, _, _| {
+                    covered.insert(i);
+                });
+            }
         }
         covered.len()
     }
