@@ -4,15 +4,19 @@
 //! general graph layout: the spots stand side by side on a table line at the bottom (in id
 //! order), each tower rises upright over the spot it occupies (a cube above the one it is
 //! stacked on), objects on no spot stand beside them, and the gripper hangs above everything
-//! with what it holds just below it. Every binary triplet is an arrow from its first node to
+//! with what it holds just below it; a container is an open box whose walls rise around the
+//! parts inside it, a cylinder is drawn as one (shapes from the header's classes, with
+//! [`to_svg_with_classes`]). Every binary triplet is an arrow from its first node to
 //! its second, labelled with the predicate; node labels are the id, the class and the
 //! non-class unary predicates, as in the DOT export. The layout is computed from the
 //! snapshot's sorted maps and printed with fixed decimals: the same snapshot always gives the
 //! same bytes. Text is XML-escaped; control characters become U+FFFD.
 
 use crate::network::{IS_HOLDING, IS_OCCUPYING_SPOT, IS_STACKED_ON};
+use crate::predicates::IS_INSIDE;
 use crate::triplet::{NodeKind, Snapshot, Triplet};
 use crate::vocab::class_predicate;
+use sensing::{ClassDecl, Shape};
 use std::collections::BTreeMap;
 use std::fmt::Write;
 
@@ -31,8 +35,18 @@ const MIN_NODE_WIDTH: f64 = 110.0;
 enum Support<'a> {
     Spot(&'a str),
     Object(&'a str),
+    Inside(&'a str),
     Gripper(&'a str),
     Nothing,
+}
+
+/// How an object node is outlined.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Outline {
+    Box,
+    Cylinder,
+    /// An open box around the parts inside it: their columns' span, left and right centres.
+    Container(Option<(f64, f64)>),
 }
 
 /// A laid-out node: centre and label lines.
@@ -42,10 +56,17 @@ struct Placed<'a> {
     x: f64,
     y: f64,
     lines: Vec<String>,
+    outline: Outline,
 }
 
-/// The snapshot as a standalone SVG document.
+/// The snapshot as a standalone SVG document, every object a box.
 pub fn to_svg(snapshot: &Snapshot) -> String {
+    to_svg_with_classes(snapshot, &BTreeMap::new())
+}
+
+/// [`to_svg`] with the objects drawn by their class's shape (a recording header's `classes`):
+/// cylinders as cylinders, containers as open boxes around what is inside them.
+pub fn to_svg_with_classes(snapshot: &Snapshot, classes: &BTreeMap<String, ClassDecl>) -> String {
     let labels = labels(snapshot);
     let max_lines = labels.values().map(Vec::len).max().unwrap_or(1);
     let max_chars = labels
@@ -66,9 +87,32 @@ pub fn to_svg(snapshot: &Snapshot) -> String {
     let centre_y =
         |level: usize| MARGIN + (top_level - level) as f64 * (node_h + GAP_Y) + node_h / 2.0;
 
+    let inside = inside_of(snapshot);
     let mut placed: BTreeMap<&str, Placed> = BTreeMap::new();
     for (id, (column, level)) in &cells {
         let node = &snapshot.nodes[*id];
+        let decl = classes.get(&node.class);
+        let is_container =
+            decl.is_some_and(|c| c.container.is_some()) || inside.values().any(|c| c == id);
+        let outline = if node.kind != NodeKind::Object {
+            Outline::Box
+        } else if is_container {
+            let columns: Vec<f64> = inside
+                .iter()
+                .filter(|(_, c)| *c == id)
+                .filter_map(|(part, _)| cells.get(part).map(|(column, _)| *column))
+                .collect();
+            let span = columns
+                .iter()
+                .copied()
+                .reduce(f64::min)
+                .zip(columns.iter().copied().reduce(f64::max));
+            Outline::Container(span.map(|(a, b)| (centre_x(a), centre_x(b))))
+        } else if decl.is_some_and(|c| c.shape == Shape::Cylinder) {
+            Outline::Cylinder
+        } else {
+            Outline::Box
+        };
         placed.insert(
             id,
             Placed {
@@ -77,6 +121,7 @@ pub fn to_svg(snapshot: &Snapshot) -> String {
                 x: centre_x(*column),
                 y: centre_y(*level),
                 lines: labels[*id].clone(),
+                outline,
             },
         );
     }
@@ -106,6 +151,10 @@ pub fn to_svg(snapshot: &Snapshot) -> String {
             num(width - MARGIN / 2.0),
             y = num(y)
         );
+    }
+    // Containers' walls first: the parts inside are drawn over them.
+    for p in placed.values() {
+        draw_walls(&mut out, p, node_w, node_h);
     }
     for p in placed.values() {
         draw_node(&mut out, p, node_w, node_h);
@@ -186,6 +235,10 @@ fn layout(snapshot: &Snapshot) -> (BTreeMap<&str, (f64, usize)>, usize, usize) {
         };
         let s = if let Some(gripper) = held.get(object) {
             Support::Gripper(gripper)
+        } else if let Some(container) =
+            first(IS_INSIDE, NodeKind::Object).filter(|c| !held.contains_key(c))
+        {
+            Support::Inside(container)
         } else if let Some(lower) =
             first(IS_STACKED_ON, NodeKind::Object).filter(|lower| !held.contains_key(lower))
         {
@@ -200,7 +253,11 @@ fn layout(snapshot: &Snapshot) -> (BTreeMap<&str, (f64, usize)>, usize, usize) {
 
     let mut children: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
     for (&object, s) in &support {
-        if let Support::Object(parent) | Support::Spot(parent) | Support::Gripper(parent) = *s {
+        if let Support::Object(parent)
+        | Support::Inside(parent)
+        | Support::Spot(parent)
+        | Support::Gripper(parent) = *s
+        {
             children.entry(parent).or_default().push(object);
         }
     }
@@ -284,6 +341,46 @@ fn place_tower<'a>(
     width
 }
 
+/// Each object inside a container (`is_inside(part, container)`, the first container by id).
+fn inside_of(snapshot: &Snapshot) -> BTreeMap<&str, &str> {
+    let mut inside = BTreeMap::new();
+    for t in &snapshot.triplets {
+        if t.predicate == IS_INSIDE && !t.is_unary() {
+            inside.entry(t.from.as_str()).or_insert(t.to.as_str());
+        }
+    }
+    inside
+}
+
+/// A container's open box: walls from below its label up to the middle of the parts inside it
+/// (one row up), or a little above its own label when it is empty.
+fn draw_walls(out: &mut String, p: &Placed, w: f64, h: f64) {
+    let Outline::Container(span) = p.outline else {
+        return;
+    };
+    let (left, right) = span.map_or((p.x, p.x), |(a, b)| (a.min(p.x), b.max(p.x)));
+    let (left, right) = (left - w / 2.0 - 8.0, right + w / 2.0 + 8.0);
+    let bottom = p.y + h / 2.0 + 6.0;
+    let rim = if span.is_some() {
+        p.y - h / 2.0 - GAP_Y - h / 2.0
+    } else {
+        p.y - h / 2.0 - 10.0
+    };
+    let _ = writeln!(
+        out,
+        "<path class=\"container-walls\" data-id=\"{}\" d=\"M{},{} L{},{} L{},{} L{},{}\" fill=\"#f7f3e8\" stroke=\"#6b5b3e\" stroke-width=\"4\" stroke-linejoin=\"round\"/>",
+        escape(p.id),
+        num(left),
+        num(rim),
+        num(left),
+        num(bottom),
+        num(right),
+        num(bottom),
+        num(right),
+        num(rim)
+    );
+}
+
 fn ids(snapshot: &Snapshot, kind: NodeKind) -> Vec<&str> {
     snapshot
         .nodes
@@ -325,8 +422,31 @@ fn draw_node(out: &mut String, p: &Placed, w: f64, h: f64) {
                 num(h)
             ),
         ),
+        NodeKind::Object if p.outline == Outline::Cylinder => {
+            // A side between two elliptic ends, the top end drawn whole.
+            let ry = 7.0;
+            let (rx, bottom) = (w / 2.0, top + h);
+            (
+                "object cylinder",
+                format!(
+                    "<path d=\"M{l},{t} A{rx},{ry} 0 0 1 {r},{t} L{r},{b} A{rx},{ry} 0 0 1 {l},{b} Z\" fill=\"{fill}\" stroke=\"#333333\" stroke-width=\"1.5\"/><ellipse cx=\"{cx}\" cy=\"{t}\" rx=\"{rx}\" ry=\"{ry}\" fill=\"{fill}\" stroke=\"#333333\" stroke-width=\"1.5\"/>",
+                    l = num(left),
+                    r = num(left + w),
+                    t = num(top + ry),
+                    b = num(bottom - ry),
+                    rx = num(rx),
+                    ry = num(ry),
+                    cx = num(p.x),
+                    fill = tint(p.id)
+                ),
+            )
+        }
         NodeKind::Object => (
-            "object",
+            if matches!(p.outline, Outline::Container(_)) {
+                "object container"
+            } else {
+                "object"
+            },
             format!(
                 "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" rx=\"6\" fill=\"{}\" stroke=\"#333333\" stroke-width=\"1.5\"/>",
                 num(left),

@@ -1,6 +1,8 @@
 // semskill studio: the cell view, drawn on a 2D canvas (no WebGL needed): table, spots, objects
-// coloured by name or class, the gripper open or closed, the robot's reach, node frames on
-// demand; drag to orbit, wheel to zoom. Faces are sorted back to front (painter's algorithm).
+// coloured by name or class (boxes, cylinders, trays as open boxes with their parts inside), the
+// gripper open or closed, the robot's reach, node frames on demand; drag to orbit, wheel to
+// zoom. Faces are sorted back to front (painter's algorithm); a tray and its contents sort as one
+// group drawn floor, far walls, contents, near walls.
 "use strict";
 
 function quatRotate(q, v) {
@@ -104,6 +106,76 @@ class CellView {
     }
   }
 
+  // The eye's world position (the inverse of project's view).
+  eye() {
+    const ca = Math.cos(this.azimuth), sa = Math.sin(this.azimuth);
+    const ce = Math.cos(this.elevation), se = Math.sin(this.elevation), d = this.distance;
+    return [this.target[0] - sa * ce * d, this.target[1] + ca * ce * d, this.target[2] + se * d];
+  }
+
+  // A face in world coordinates, lit by its normal, or null when it faces away from the eye.
+  litFace(pts, n, colour) {
+    const e = this.eye(), c = pts[0];
+    if (n[0] * (e[0] - c[0]) + n[1] * (e[1] - c[1]) + n[2] * (e[2] - c[2]) <= 0) return null;
+    const light = 0.55 + 0.45 * Math.max(0, 0.3 * n[0] - 0.4 * n[1] + 0.85 * n[2]);
+    return { pts, colour: shade(colour, light) };
+  }
+
+  // An upright cylinder (size [diameter, diameter, height]): its side in facets, its top and
+  // bottom discs; faces turned away are dropped (a convex solid needs no sorting then).
+  cylinderFaces(centre, q, size, colour, out) {
+    const n = 24, r = size[0] / 2, hz = size[2] / 2;
+    const at = (v) => { const w = quatRotate(q, v); return [centre[0] + w[0], centre[1] + w[1], centre[2] + w[2]]; };
+    const rim = [];
+    for (let i = 0; i < n; i++) { const a = (i / n) * 2 * Math.PI; rim.push([Math.cos(a) * r, Math.sin(a) * r]); }
+    for (let i = 0; i < n; i++) {
+      const [a, b] = [rim[i], rim[(i + 1) % n]];
+      const pts = [at([a[0], a[1], -hz]), at([b[0], b[1], -hz]), at([b[0], b[1], hz]), at([a[0], a[1], hz])];
+      const f = this.litFace(pts, quatRotate(q, [a[0] + b[0], a[1] + b[1], 0].map((v) => v / (2 * r))), colour);
+      if (f) out.push(f);
+    }
+    for (const z of [hz, -hz]) {
+      const f = this.litFace(rim.map(([x, y]) => at([x, y, z])), quatRotate(q, [0, 0, Math.sign(z)]), colour);
+      if (f) out.push(f);
+    }
+  }
+
+  // A tray (an open box: outer size, cavity inner_m × depth_m) and the objects inside its
+  // walls, as one group in drawing order: floor, far inner walls and rim, contents, near outer
+  // walls and rim.
+  trayGroup(o, container, colour, contents) {
+    const [hx, hy, hz] = o.size_m.map((v) => v / 2), [ix, iy] = container.inner_m.map((v) => v / 2);
+    const floor = hz - container.depth_m, q = o.q, c = o.p;
+    const at = (x, y, z) => { const w = quatRotate(q, [x, y, z]); return [c[0] + w[0], c[1] + w[1], c[2] + w[2]]; };
+    const nearer = (pts) => {
+      const m = pts.reduce((a, p) => [a[0] + p[0] / pts.length, a[1] + p[1] / pts.length, a[2] + p[2] / pts.length], [0, 0, 0]);
+      return this.project(m)[2] < this.project(c)[2];
+    };
+    const back = [], front = [];
+    const add = (pts, n) => { const f = this.litFace(pts, quatRotate(q, n), colour); if (f) (nearer(pts) ? front : back).push(f); };
+    add([at(-ix, -iy, floor), at(ix, -iy, floor), at(ix, iy, floor), at(-ix, iy, floor)], [0, 0, 1]);
+    // Inner walls face the cavity's centre; outer walls face out; the rim faces up.
+    for (const [x0, y0, x1, y1, n] of [[ix, -iy, ix, iy, [-1, 0, 0]], [-ix, iy, -ix, -iy, [1, 0, 0]], [ix, iy, -ix, iy, [0, -1, 0]], [-ix, -iy, ix, -iy, [0, 1, 0]]]) {
+      add([at(x0, y0, floor), at(x1, y1, floor), at(x1, y1, hz), at(x0, y0, hz)], n);
+    }
+    for (const [x0, y0, x1, y1, n] of [[hx, -hy, hx, hy, [1, 0, 0]], [-hx, hy, -hx, -hy, [-1, 0, 0]], [hx, hy, -hx, hy, [0, 1, 0]], [-hx, -hy, hx, -hy, [0, -1, 0]]]) {
+      add([at(x0, y0, -hz), at(x1, y1, -hz), at(x1, y1, hz), at(x0, y0, hz)], n);
+    }
+    add([at(-hx, -hy, -hz), at(-hx, hy, -hz), at(hx, hy, -hz), at(hx, -hy, -hz)], [0, 0, -1]);
+    for (const strip of [[[ix, -hy], [hx, -hy], [hx, hy], [ix, hy]], [[-hx, -hy], [-ix, -hy], [-ix, hy], [-hx, hy]], [[-ix, iy], [ix, iy], [ix, hy], [-ix, hy]], [[-ix, -hy], [ix, -hy], [ix, -iy], [-ix, -iy]]]) {
+      add(strip.map(([x, y]) => at(x, y, hz)), [0, 0, 1]);
+    }
+    // Floor first, then the rest of the back: the floor lies under everything inside.
+    return { centre: c, layers: [back, contents, front] };
+  }
+
+  // The faces of one object by its class's shape: "box" (the default) or "cylinder".
+  solidFaces(o, decl, out) {
+    const shape = o.shape || decl.shape || "box", colour = colourOf(o.id, o.class);
+    if (shape === "cylinder") this.cylinderFaces(o.p, o.q, o.size_m, colour, out);
+    else this.boxFaces(o.p, o.q, o.size_m.map((v) => v / 2), colour, out);
+  }
+
   draw() {
     const ctx = this.ctx, cell = this.cell;
     this.frames += 1;
@@ -119,8 +191,31 @@ class CellView {
     }
     const st = this.state;
     if (st) {
+      const classes = cell.classes || {};
+      const declOf = (o) => classes[o.class] || {};
+      const containerOf = (o) => (o.container !== undefined ? o.container : declOf(o).container) || null;
+      // What lies within a tray's walls: its centre over the cavity, below the rim plus a part.
+      const inside = (o, tray, container) => {
+        const c = tray.q, inv = [-c[0], -c[1], -c[2], c[3]];
+        const l = quatRotate(inv, [o.p[0] - tray.p[0], o.p[1] - tray.p[1], o.p[2] - tray.p[2]]);
+        return Math.abs(l[0]) < container.inner_m[0] / 2 && Math.abs(l[1]) < container.inner_m[1] / 2 && l[2] > -tray.size_m[2] / 2 && l[2] < tray.size_m[2] / 2 + 0.08;
+      };
+      const trays = st.objects.filter((o) => containerOf(o));
+      const within = new Map();
       for (const o of st.objects) {
-        this.boxFaces(o.p, o.q, o.size_m.map((v) => v / 2), colourOf(o.id, o.class), faces);
+        if (containerOf(o) || o.id === st.held) continue;
+        const tray = trays.find((t) => inside(o, t, containerOf(t)));
+        if (tray) within.set(o.id, tray.id);
+      }
+      for (const o of st.objects) {
+        const container = containerOf(o);
+        if (container) {
+          const contents = [];
+          for (const p of st.objects.filter((p) => within.get(p.id) === o.id)) this.solidFaces(p, declOf(p), contents);
+          faces.push(this.trayGroup(o, container, colourOf(o.id, o.class), contents));
+        } else if (!within.has(o.id)) {
+          this.solidFaces(o, declOf(o), faces);
+        }
       }
     }
     if (st && st.gripper_p) {
@@ -136,15 +231,21 @@ class CellView {
     }
     const project = (list) => {
       const out = list.map((f) => {
+        if (f.layers) {
+          // A tray group: sorted as one by its centre, its layers in order, each sorted.
+          const layers = f.layers.map((l) => project(l));
+          return { layers, depth: this.project(f.centre)[2] };
+        }
         const pts = f.pts.map((p) => this.project(p));
         return { pts, colour: f.colour, depth: pts.reduce((a, p) => a + p[2], 0) / pts.length };
       });
       out.sort((a, b) => b.depth - a.depth);
       return out;
     };
+    const flat = (list) => list.flatMap((f) => (f.layers ? f.layers.flatMap(flat) : [f]));
     const tableFaces = project(ground.slice(0, 6));
     const spotFaces = project(ground.slice(6));
-    for (const f of [...tableFaces, ...spotFaces, ...project(faces)]) {
+    for (const f of [...tableFaces, ...spotFaces, ...flat(project(faces))]) {
       ctx.beginPath();
       ctx.moveTo(f.pts[0][0], f.pts[0][1]);
       for (const p of f.pts.slice(1)) ctx.lineTo(p[0], p[1]);

@@ -236,7 +236,11 @@ impl Studio {
                 Some(s) => Reply {
                     status: 200,
                     content_type: "image/svg+xml",
-                    body: semnet::svg::to_svg(&s.snapshot()).into_bytes(),
+                    body: semnet::svg::to_svg_with_classes(
+                        &s.snapshot(),
+                        &self.cell.header().classes,
+                    )
+                    .into_bytes(),
                 },
                 None => Reply::error(409, "teaching is unavailable: no live network"),
             },
@@ -310,19 +314,40 @@ impl Studio {
     }
 
     fn state_json(&self, teach: &Teach) -> Value {
-        let (state, learned) = match &teach.session {
+        let (mut state, learned) = match &teach.session {
             Some(s) => (
                 serde_json::to_value(s.state()).unwrap_or(Value::Null),
                 serde_json::to_value(s.learned()).unwrap_or(Value::Null),
             ),
             None => (Value::Null, Value::Null),
         };
+        if let Some(objects) = state.get_mut("objects").and_then(Value::as_array_mut) {
+            for object in objects {
+                self.add_shape(object);
+            }
+        }
         json!({
             "recording": TEACH_RECORDING,
             "teach": state,
             "learned": learned,
             "error": teach.error,
         })
+    }
+
+    /// Adds the object's class shape (`"box"` or `"cylinder"`) and container (`null` or its
+    /// `inner_m`, `depth_m`, `capacity`) to an object of the state JSON, for the cell view.
+    fn add_shape(&self, object: &mut Value) {
+        let class = object
+            .get("class")
+            .and_then(Value::as_str)
+            .and_then(|c| self.cell.config().classes.get(c));
+        if let (Some(class), Some(fields)) = (class, object.as_object_mut()) {
+            fields.insert("shape".into(), json!(class.shape.shape().name()));
+            fields.insert(
+                "container".into(),
+                serde_json::to_value(&class.container).unwrap_or(Value::Null),
+            );
+        }
     }
 
     fn teach(&self, action: &str, body: &[u8]) -> Reply {
@@ -551,8 +576,10 @@ impl Studio {
             nodes.push(json!([id, p, q]));
             if node.kind == semnet::NodeKind::Object {
                 let size = classes.get(&node.class).map_or([0.05; 3], |c| c.size_m);
-                objects
-                    .push(json!({"id": id, "class": node.class, "p": p, "q": q, "size_m": size}));
+                let mut object =
+                    json!({"id": id, "class": node.class, "p": p, "q": q, "size_m": size});
+                self.add_shape(&mut object);
+                objects.push(object);
             }
         }
         let mut triplets: Vec<String> = snapshot
@@ -579,7 +606,7 @@ impl Studio {
                     "gripper_p": gp, "gripper_q": gq, "gripper_closed": frame.gripper_closed,
                     "held": null, "objects": objects, "nodes": nodes, "triplets": triplets,
                 },
-                "svg": semnet::svg::to_svg(&snapshot),
+                "svg": semnet::svg::to_svg_with_classes(&snapshot, &self.cell.header().classes),
             }),
         )
     }

@@ -130,3 +130,41 @@ fn the_bench_endpoint_answers_only_a_server_started_by_the_bench() {
     assert_eq!(got.len(), 1);
     assert_eq!(got[0]["frames"], 300);
 }
+
+#[test]
+fn the_state_json_carries_each_objects_shape_and_container() {
+    let root = tempfile::tempdir().unwrap();
+    let text = include_str!("../../../examples/cells/kitting.toml");
+    let config = StudioConfig {
+        dir: root.path().to_path_buf(),
+        cell: Cell::from_toml_str(text, "kitting.toml").expect("kitting cell"),
+        cell_name: "kitting.toml".to_string(),
+        network: semnet::NetworkConfig::default(),
+        target: robotcode::Target::Drl,
+        robot: robotcode::RobotConfig::default(),
+        plausibility: semnet::PlausibilityConfig::default(),
+        problem: semnet::ProblemConfig::default(),
+        host: "127.0.0.1".to_string(),
+        port: 0,
+    };
+    let s = Studio::new(&config).expect("studio");
+    let reply = s.handle("GET", "/api/state", b"");
+    assert_eq!(reply.status, 200);
+    let state: Value = serde_json::from_slice(&reply.body).expect("json");
+    let objects = state["teach"]["objects"].as_array().expect("objects");
+    let of = |id: &str| {
+        objects
+            .iter()
+            .find(|o| o["id"] == id)
+            .unwrap_or_else(|| panic!("{id} in {objects:?}"))
+    };
+    assert_eq!(of("cube_1")["shape"], "box");
+    assert_eq!(of("cube_1")["container"], Value::Null);
+    assert_eq!(of("cylinder_1")["shape"], "cylinder");
+    assert_eq!(of("cylinder_1")["size_m"], json!([0.04, 0.04, 0.05]));
+    assert_eq!(of("tray_2")["shape"], "box");
+    assert_eq!(
+        of("tray_2")["container"],
+        json!({"inner_m": [0.11, 0.11], "depth_m": 0.022, "capacity": 1})
+    );
+}

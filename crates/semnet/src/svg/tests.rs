@@ -156,3 +156,83 @@ fn numbers_are_stable() {
     assert_eq!(num(-0.01), "0");
     assert_eq!(num(3.04), "3");
 }
+
+#[test]
+fn a_cylinder_is_drawn_as_one_and_a_tray_as_an_open_box_around_its_parts() {
+    let mut s = Snapshot::default();
+    s.nodes
+        .insert("spot_a".into(), node(NodeKind::Spot, "spot"));
+    s.nodes.insert("bay_1".into(), node(NodeKind::Spot, "spot"));
+    s.nodes
+        .insert("cylinder_1".into(), node(NodeKind::Object, "cylinder"));
+    s.nodes
+        .insert("cube_1".into(), node(NodeKind::Object, "cube"));
+    s.nodes
+        .insert("tray_1".into(), node(NodeKind::Object, "tray"));
+    for t in [
+        Triplet::binary("is_occupying_spot", "tray_1", "bay_1"),
+        Triplet::binary("is_occupying_spot", "cube_1", "spot_a"),
+        Triplet::binary("is_inside", "cylinder_1", "tray_1"),
+    ] {
+        s.triplets.insert(t);
+    }
+    let mut classes = BTreeMap::new();
+    classes.insert("cube".to_string(), ClassDecl::solid([0.05; 3]));
+    classes.insert(
+        "cylinder".to_string(),
+        ClassDecl {
+            shape: Shape::Cylinder,
+            ..ClassDecl::solid([0.04, 0.04, 0.05])
+        },
+    );
+    classes.insert(
+        "tray".to_string(),
+        ClassDecl {
+            container: Some(sensing::ContainerDecl {
+                inner_m: [0.11, 0.11],
+                depth_m: 0.022,
+                capacity: 1,
+            }),
+            ..ClassDecl::solid([0.13, 0.13, 0.03])
+        },
+    );
+    let svg = to_svg_with_classes(&s, &classes);
+    assert!(
+        svg.contains("class=\"node object cylinder\" data-id=\"cylinder_1\""),
+        "{svg}"
+    );
+    assert!(
+        svg.contains("class=\"node object container\" data-id=\"tray_1\""),
+        "{svg}"
+    );
+    assert!(
+        svg.contains("class=\"node object\" data-id=\"cube_1\""),
+        "{svg}"
+    );
+    assert_eq!(svg.matches("class=\"container-walls\"").count(), 1);
+    // The cylinder stands one row above its tray, in the tray's column, inside its walls.
+    let y_of = |id: &str| -> f64 {
+        let at = svg.find(&format!("data-id=\"{id}\"><title>")).expect(id);
+        let rest = &svg[at..];
+        let y = rest.find(" y=\"").expect("y") + 4;
+        rest[y..rest[y..].find('"').unwrap() + y]
+            .parse()
+            .expect("number")
+    };
+    assert!(y_of("cylinder_1") < y_of("tray_1"));
+    let walls = &svg[svg.find("container-walls").unwrap()..];
+    let d = &walls[walls.find(" d=\"M").unwrap() + 5..];
+    let left: f64 = d[..d.find(',').unwrap()].parse().unwrap();
+    let cx = |id: &str| -> f64 {
+        let at = svg.find(&format!("data-id=\"{id}\"><title>")).expect(id);
+        let rest = &svg[at..];
+        let x = rest.find("<tspan x=\"").expect("x") + 10;
+        rest[x..rest[x..].find('"').unwrap() + x]
+            .parse()
+            .expect("number")
+    };
+    assert!(left < cx("cylinder_1") && (cx("cylinder_1") - cx("tray_1")).abs() < 1e-9);
+    // Without the classes, the same snapshot is all boxes.
+    let plain = to_svg(&s);
+    assert!(!plain.contains("cylinder\" data-id") && plain.contains("container-walls"));
+}

@@ -20,7 +20,7 @@ pub fn run(
     let cut = super::scene::network_at(recording, at, &config)?;
     let snapshot = cut.network.snapshot();
     let text = if svg {
-        semnet::svg::to_svg(&snapshot)
+        semnet::svg::to_svg_with_classes(&snapshot, &cut.header.classes)
     } else {
         semnet::dot::to_dot(&snapshot)
     };
