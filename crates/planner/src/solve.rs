@@ -380,7 +380,21 @@ impl Planner {
         match self.search {
             SearchKind::Greedy(config) => search::greedy(task, h.as_mut(), config, budget),
             SearchKind::Lama(config) => search::lama(task, config, budget),
-            SearchKind::Astar => search::astar(task, h.as_mut(), budget),
+            SearchKind::Astar => match task.relevant_subtask() {
+                // The goal's relevant part only (Fast Downward's translator drops the rest):
+                // fewer states, the same optimal cost; the plan mapped back to the task's ids.
+                Some((sub, kept)) => {
+                    let mut h = self.heuristic.build(&sub);
+                    match search::astar(&sub, h.as_mut(), budget) {
+                        Outcome::Plan(plan, stats) => Outcome::Plan(
+                            plan.into_iter().map(|op| kept[op.index()]).collect(),
+                            stats,
+                        ),
+                        other => other,
+                    }
+                }
+                None => search::astar(task, h.as_mut(), budget),
+            },
             SearchKind::EhcThenGreedy(config) => {
                 let mut ff = RelaxedHeuristic::new(task, RelaxedKind::Ff);
                 let mut stats = SearchStats::default();

@@ -325,6 +325,101 @@ impl Task {
         Some((task, parent))
     }
 
+    /// The task restricted to what can matter for the goal, as Fast Downward's translator
+    /// drops what the goal does not depend on: a fact is relevant if it is a goal or a
+    /// precondition of a relevant operator, an operator if it adds a relevant fact; the
+    /// others go, and kept operators lose their effects on irrelevant facts. With the ids of
+    /// the kept operators in the full task. A plan of the restriction is a plan of the task
+    /// (the relevant facts evolve alike), and dropping the irrelevant operators of any plan
+    /// leaves a plan at most as costly (they only delete relevant facts, and preconditions
+    /// are positive), so optimal costs agree. `None` when nothing is irrelevant, or with
+    /// conditional effects, complements or axioms (where a fact's truth can hurt).
+    pub fn relevant_subtask(&self) -> Option<(Task, Vec<OpId>)> {
+        if !self.axioms.is_empty()
+            || self
+                .operators
+                .iter()
+                .any(|o| !o.cond.is_empty() || !o.complements.is_empty())
+        {
+            return None;
+        }
+        let nf = self.num_facts();
+        let mut achievers: Vec<Vec<u32>> = vec![Vec::new(); nf];
+        for (i, o) in self.operators.iter().enumerate() {
+            for &f in &o.add {
+                achievers[f.index()].push(i as u32);
+            }
+        }
+        let mut fact_relevant = vec![false; nf];
+        let mut op_relevant = vec![false; self.num_operators()];
+        let mut stack: Vec<FactId> = Vec::new();
+        for &g in &self.goal {
+            if !fact_relevant[g.index()] {
+                fact_relevant[g.index()] = true;
+                stack.push(g);
+            }
+        }
+        while let Some(f) = stack.pop() {
+            for &op in &achievers[f.index()] {
+                if std::mem::replace(&mut op_relevant[op as usize], true) {
+                    continue;
+                }
+                for &p in &self.operators[op as usize].pre {
+                    if !fact_relevant[p.index()] {
+                        fact_relevant[p.index()] = true;
+                        stack.push(p);
+                    }
+                }
+            }
+        }
+        if fact_relevant.iter().all(|&r| r) && op_relevant.iter().all(|&r| r) {
+            return None;
+        }
+        let mut new_id = vec![u32::MAX; nf];
+        let mut facts = Vec::new();
+        for (i, f) in self.facts.iter().enumerate() {
+            if fact_relevant[i] {
+                new_id[i] = facts.len() as u32;
+                facts.push(f.clone());
+            }
+        }
+        let map = |list: &[FactId]| -> Vec<FactId> {
+            list.iter()
+                .filter(|f| fact_relevant[f.index()])
+                .map(|f| FactId::new(new_id[f.index()]))
+                .collect()
+        };
+        let mut operators = Vec::new();
+        let mut kept = Vec::new();
+        for (i, o) in self.operators.iter().enumerate() {
+            if op_relevant[i] {
+                operators.push(Operator {
+                    action: o.action,
+                    args: o.args.clone(),
+                    pre: map(&o.pre),
+                    add: map(&o.add),
+                    del: map(&o.del),
+                    cost: o.cost,
+                    cond: Vec::new(),
+                    complements: Vec::new(),
+                });
+                kept.push(OpId::from_index(i));
+            }
+        }
+        let task = Task {
+            predicate_names: self.predicate_names.clone(),
+            object_names: self.object_names.clone(),
+            action_names: self.action_names.clone(),
+            facts,
+            operators,
+            init: map(&self.init),
+            goal: map(&self.goal),
+            metric: self.metric,
+            axioms: Axioms::default(),
+        };
+        Some((task, kept))
+    }
+
     /// The origin [`Task::split_conditional`] gives the relaxed operators of axioms: one past
     /// the last operator (no task operator, cost 0).
     pub fn axiom_origin(&self) -> OpId {
@@ -427,5 +522,61 @@ impl Task {
             }
         }
         self.goal.iter().all(|&f| state[f.index()])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn op(pre: &[u32], add: &[u32], del: &[u32]) -> Operator {
+        let ids = |l: &[u32]| l.iter().map(|&f| FactId::new(f)).collect();
+        Operator {
+            action: 0,
+            args: Vec::new(),
+            pre: ids(pre),
+            add: ids(add),
+            del: ids(del),
+            cost: 1,
+            cond: Vec::new(),
+            complements: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_relevant_subtask_keeps_what_the_goal_depends_on() {
+        // Facts 0 → 1 is the goal's chain; 2 → 3 is a side task; op 2 needs the side fact 3
+        // and deletes the goal's precondition 0 without adding anything relevant.
+        let task = Task {
+            predicate_names: vec!["p".into()],
+            object_names: (0..4).map(|i| format!("o{i}")).collect(),
+            action_names: vec!["a".into()],
+            facts: (0..4)
+                .map(|i| Fact {
+                    predicate: 0,
+                    args: vec![i],
+                    negated: false,
+                })
+                .collect(),
+            operators: vec![
+                op(&[0], &[1], &[]),
+                op(&[2], &[3], &[2]),
+                op(&[3], &[2], &[0]),
+            ],
+            init: vec![FactId::new(0), FactId::new(2)],
+            goal: vec![FactId::new(1)],
+            metric: false,
+            axioms: Axioms::default(),
+        };
+        let (sub, kept) = task
+            .relevant_subtask()
+            .expect("facts 2 and 3 are irrelevant");
+        assert_eq!(kept, vec![OpId::new(0)]);
+        assert_eq!(sub.facts, task.facts[..2].to_vec());
+        assert_eq!(sub.init, vec![FactId::new(0)]);
+        assert_eq!(sub.goal, vec![FactId::new(1)]);
+        assert_eq!(sub.operators[0].add, vec![FactId::new(1)]);
+        // Everything relevant: nothing to drop.
+        assert_eq!(sub.relevant_subtask(), None);
     }
 }

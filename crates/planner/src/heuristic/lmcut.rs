@@ -2,6 +2,11 @@
 //! and sums the cut costs. As in Fast Downward's implementation, h_max is explored once per
 //! state and then updated incrementally after each cut: only the cut operators' effects and
 //! what their lowered h_max values support are visited again.
+//!
+//! The relaxed task is precomputed once into flat arrays (preconditions, effects, the
+//! operators each fact is a precondition of, its achievers: offsets into one `Vec` each), the
+//! per-operator search state sits in one array, and the priority queue is a bucket queue over
+//! the integer h_max values; an evaluation allocates nothing once the buffers have grown.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -12,41 +17,163 @@ use crate::task::{OpId, Task};
 const INF: u32 = u32::MAX;
 const NONE: u32 = u32::MAX;
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Zone {
-    Unreached,
-    Reached,
-    Goal,
-    BeforeGoal,
+// Zones of the cut computation, one byte per fact.
+const UNREACHED: u8 = 0;
+const REACHED: u8 = 1;
+const GOAL: u8 = 2;
+const BEFORE_GOAL: u8 = 3;
+
+/// Lists of `u32` per index, stored flat: list `i` is `items[start[i]..start[i + 1]]`.
+struct Csr {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Csr {
+    fn from_lists<'a>(lists: impl Iterator<Item = &'a [u32]>) -> Csr {
+        let mut start = vec![0];
+        let mut items = Vec::new();
+        for l in lists {
+            items.extend_from_slice(l);
+            start.push(items.len() as u32);
+        }
+        Csr { start, items }
+    }
+
+    /// Inverts `lists` (over `n` targets): for each target, the lists containing it, ascending.
+    fn inverse(lists: &Csr, n: usize) -> Csr {
+        let mut count = vec![0u32; n + 1];
+        for &x in &lists.items {
+            count[x as usize + 1] += 1;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let start = count.clone();
+        let mut fill = count;
+        let mut items = vec![0; lists.items.len()];
+        for i in 0..lists.len() {
+            for &x in lists.get(i) {
+                items[fill[x as usize] as usize] = i as u32;
+                fill[x as usize] += 1;
+            }
+        }
+        Csr { start, items }
+    }
+
+    fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    #[inline]
+    fn get(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
+/// A monotone priority queue of facts by integer key, popping the least (key, fact) first,
+/// exactly as a binary heap of (key, fact) would (so that supporters, cuts and the heuristic's
+/// values do not depend on the queue): one small heap of facts per key below `BUCKETS`, a
+/// binary heap of (key, fact) above.
+struct BucketQueue {
+    buckets: Vec<BinaryHeap<Reverse<u32>>>,
+    /// Lowest bucket that may be non-empty.
+    cursor: usize,
+    /// Entries in `buckets`.
+    len: usize,
+    overflow: BinaryHeap<Reverse<(u32, u32)>>,
+}
+
+/// Keys below this go to a bucket; h_max values of real tasks are far smaller.
+const BUCKETS: u32 = 1 << 16;
+
+impl BucketQueue {
+    fn new() -> BucketQueue {
+        BucketQueue {
+            buckets: Vec::new(),
+            cursor: 0,
+            len: 0,
+            overflow: BinaryHeap::new(),
+        }
+    }
+
+    #[inline]
+    fn push(&mut self, key: u32, fact: u32) {
+        if key >= BUCKETS {
+            self.overflow.push(Reverse((key, fact)));
+            return;
+        }
+        let k = key as usize;
+        if k >= self.buckets.len() {
+            self.buckets.resize_with(k + 1, BinaryHeap::new);
+        }
+        self.buckets[k].push(Reverse(fact));
+        self.len += 1;
+        self.cursor = self.cursor.min(k);
+    }
+
+    #[inline]
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        if self.len > 0 {
+            while self.buckets[self.cursor].is_empty() {
+                self.cursor += 1;
+            }
+            let Reverse(f) = self.buckets[self.cursor].pop()?;
+            self.len -= 1;
+            return Some((self.cursor as u32, f));
+        }
+        self.overflow.pop().map(|Reverse(e)| e)
+    }
+
+    fn clear(&mut self) {
+        if self.len > 0 {
+            for b in &mut self.buckets[self.cursor..] {
+                b.clear();
+            }
+            self.len = 0;
+        }
+        self.cursor = 0;
+        self.overflow.clear();
+    }
+}
+
+/// Per relaxed operator, during an evaluation.
+#[derive(Clone, Copy)]
+struct OpState {
+    /// A precondition of maximal h_max (`NONE` while unreached).
+    supporter: u32,
+    /// The supporter's h_max (`INF` while unreached).
+    supp_cost: u32,
+    /// Preconditions not yet reached in the first exploration.
+    unsat: u32,
 }
 
 pub struct LmCut {
     num_facts: usize,
     /// Relaxed operators: the task's plus an artificial goal operator (last). Ids are plain
     /// `u32` here: the fact space extends the task's by the two artificial facts.
-    pre: Vec<Vec<u32>>,
-    add: Vec<Vec<u32>>,
+    pre: Csr,
+    add: Csr,
     /// Per relaxed operator: whose cost it pays (its task operator's index; the goal
     /// operator its own, which is 0, as are axioms: `Task::axiom_origin` is that index). The effects of one conditional operator share its cost, so a cut
     /// through several of them counts it once: the cut is an action landmark of the task.
     owner: Vec<u32>,
     /// Per owner.
     base_cost: Vec<u32>,
-    pre_of: Vec<Vec<u32>>,
+    pre_of: Csr,
     /// Per owner: its relaxed operators (a cut lowers all of them).
-    ops_of_owner: Vec<Vec<u32>>,
-    achievers: Vec<Vec<u32>>,
+    ops_of_owner: Csr,
+    achievers: Csr,
+    /// Per relaxed operator: its number of preconditions.
+    num_pre: Vec<u32>,
     art_pre: u32,
     art_goal: u32,
     // Scratch.
     cost: Vec<u32>,
     hmax: Vec<u32>,
-    supporter: Vec<u32>,
-    /// Per relaxed operator: its supporter's h_max (`INF` while unreached).
-    supp_cost: Vec<u32>,
-    unsat: Vec<u32>,
-    zone: Vec<Zone>,
-    heap: BinaryHeap<Reverse<(u32, u32)>>,
+    ops: Vec<OpState>,
+    zone: Vec<u8>,
+    queue: BucketQueue,
     stack: Vec<u32>,
     cut: Vec<u32>,
     init: Vec<u32>,
@@ -83,21 +210,14 @@ impl LmCut {
         add.push(vec![art_goal]);
         base_cost.push(0);
         let nfa = nf + 2;
-        let mut pre_of = vec![Vec::new(); nfa];
-        let mut achievers = vec![Vec::new(); nfa];
-        for (i, (p, a)) in pre.iter().zip(&add).enumerate() {
-            for &f in p {
-                pre_of[f as usize].push(i as u32);
-            }
-            for &f in a {
-                achievers[f as usize].push(i as u32);
-            }
-        }
+        let pre = Csr::from_lists(pre.iter().map(Vec::as_slice));
+        let add = Csr::from_lists(add.iter().map(Vec::as_slice));
+        let pre_of = Csr::inverse(&pre, nfa);
+        let achievers = Csr::inverse(&add, nfa);
         let no = pre.len();
-        let mut ops_of_owner = vec![Vec::new(); base_cost.len()];
-        for (op, &o) in owner.iter().enumerate() {
-            ops_of_owner[o as usize].push(op as u32);
-        }
+        let owners = Csr::from_lists(owner.iter().map(std::slice::from_ref));
+        let ops_of_owner = Csr::inverse(&owners, base_cost.len());
+        let num_pre = (0..no).map(|op| pre.get(op).len() as u32).collect();
         LmCut {
             num_facts: nf,
             pre,
@@ -107,15 +227,21 @@ impl LmCut {
             base_cost,
             pre_of,
             achievers,
+            num_pre,
             art_pre,
             art_goal,
             hmax: vec![INF; nfa],
-            supporter: vec![NONE; no],
-            supp_cost: vec![INF; no],
+            ops: vec![
+                OpState {
+                    supporter: NONE,
+                    supp_cost: INF,
+                    unsat: 0
+                };
+                no
+            ],
             ops_of_owner,
-            unsat: vec![0; no],
-            zone: vec![Zone::Unreached; nfa],
-            heap: BinaryHeap::new(),
+            zone: vec![UNREACHED; nfa],
+            queue: BucketQueue::new(),
             stack: Vec::new(),
             cut: Vec::new(),
             init: Vec::new(),
@@ -137,18 +263,18 @@ impl LmCut {
         out.push(self.art_pre);
     }
 
-    fn op_cost(&self, op: usize) -> u32 {
-        self.cost[self.owner[op] as usize]
-    }
-
     /// Lowers the h_max of `op`'s effects to what `op` now offers (its supporter's h_max plus
     /// its cost), queueing each lowered fact.
+    #[inline]
     fn relax_effects(&mut self, op: usize) {
-        let target = self.supp_cost[op].saturating_add(self.op_cost(op));
-        for &e in &self.add[op] {
-            if target < self.hmax[e as usize] {
-                self.hmax[e as usize] = target;
-                self.heap.push(Reverse((target, e)));
+        let target = self.ops[op]
+            .supp_cost
+            .saturating_add(self.cost[self.owner[op] as usize]);
+        for &e in self.add.get(op) {
+            let h = &mut self.hmax[e as usize];
+            if target < *h {
+                *h = target;
+                self.queue.push(target, e);
             }
         }
     }
@@ -157,27 +283,34 @@ impl LmCut {
     /// precondition with maximal h_max) and that supporter's h_max.
     fn hmax_exploration(&mut self, init: &[u32]) {
         self.hmax.fill(INF);
-        self.supporter.fill(NONE);
-        self.supp_cost.fill(INF);
-        for (u, p) in self.unsat.iter_mut().zip(&self.pre) {
-            *u = p.len() as u32;
+        for (s, &n) in self.ops.iter_mut().zip(&self.num_pre) {
+            *s = OpState {
+                supporter: NONE,
+                supp_cost: INF,
+                unsat: n,
+            };
         }
-        self.heap.clear();
+        self.queue.clear();
         for &f in init {
             self.hmax[f as usize] = 0;
-            self.heap.push(Reverse((0, f)));
+            self.queue.push(0, f);
         }
-        while let Some(Reverse((c, f))) = self.heap.pop() {
+        while let Some((c, f)) = self.queue.pop() {
             if c > self.hmax[f as usize] {
                 continue;
             }
-            for k in 0..self.pre_of[f as usize].len() {
-                let op = self.pre_of[f as usize][k] as usize;
-                self.unsat[op] -= 1;
-                if self.unsat[op] == 0 {
+            let (a, b) = (
+                self.pre_of.start[f as usize] as usize,
+                self.pre_of.start[f as usize + 1] as usize,
+            );
+            for k in a..b {
+                let op = self.pre_of.items[k] as usize;
+                let s = &mut self.ops[op];
+                s.unsat -= 1;
+                if s.unsat == 0 {
                     // Popped in nondecreasing order, so f has the maximal h_max.
-                    self.supporter[op] = f;
-                    self.supp_cost[op] = c;
+                    s.supporter = f;
+                    s.supp_cost = c;
                     self.relax_effects(op);
                 }
             }
@@ -188,37 +321,45 @@ impl LmCut {
     /// `first_exploration_incremental`): h_max values only fall, so only the effects of those
     /// operators and whatever their lowered values support are visited.
     fn hmax_incremental(&mut self, owners: &[u32]) {
-        self.heap.clear();
+        self.queue.clear();
         for &o in owners {
-            for k in 0..self.ops_of_owner[o as usize].len() {
-                let op = self.ops_of_owner[o as usize][k] as usize;
-                if self.supporter[op] != NONE {
+            let (a, b) = (
+                self.ops_of_owner.start[o as usize] as usize,
+                self.ops_of_owner.start[o as usize + 1] as usize,
+            );
+            for k in a..b {
+                let op = self.ops_of_owner.items[k] as usize;
+                if self.ops[op].supporter != NONE {
                     self.relax_effects(op);
                 }
             }
         }
-        while let Some(Reverse((c, f))) = self.heap.pop() {
+        while let Some((c, f)) = self.queue.pop() {
             if c > self.hmax[f as usize] {
                 continue;
             }
-            for k in 0..self.pre_of[f as usize].len() {
-                let op = self.pre_of[f as usize][k] as usize;
-                if self.supporter[op] != f || self.supp_cost[op] <= c {
+            let (a, b) = (
+                self.pre_of.start[f as usize] as usize,
+                self.pre_of.start[f as usize + 1] as usize,
+            );
+            for k in a..b {
+                let op = self.pre_of.items[k] as usize;
+                let s = self.ops[op];
+                if s.supporter != f || s.supp_cost <= c {
                     continue;
                 }
                 // The supporter got cheaper: the maximum over the preconditions again.
-                let old = self.supp_cost[op];
                 let (mut best, mut best_cost) = (f, c);
-                for &p in &self.pre[op] {
+                for &p in self.pre.get(op) {
                     let h = self.hmax[p as usize];
                     if h > best_cost {
                         best = p;
                         best_cost = h;
                     }
                 }
-                self.supporter[op] = best;
-                self.supp_cost[op] = best_cost;
-                if best_cost < old {
+                self.ops[op].supporter = best;
+                self.ops[op].supp_cost = best_cost;
+                if best_cost < s.supp_cost {
                     self.relax_effects(op);
                 }
             }
@@ -229,15 +370,14 @@ impl LmCut {
         self.stack.clear();
         self.stack.push(self.art_goal);
         while let Some(f) = self.stack.pop() {
-            if self.zone[f as usize] == Zone::Goal {
+            if self.zone[f as usize] == GOAL {
                 continue;
             }
-            self.zone[f as usize] = Zone::Goal;
-            for &op in &self.achievers[f as usize] {
-                if self.cost[self.owner[op as usize] as usize] == 0
-                    && self.supporter[op as usize] != NONE
-                {
-                    self.stack.push(self.supporter[op as usize]);
+            self.zone[f as usize] = GOAL;
+            for &op in self.achievers.get(f as usize) {
+                let s = self.ops[op as usize].supporter;
+                if self.cost[self.owner[op as usize] as usize] == 0 && s != NONE {
+                    self.stack.push(s);
                 }
             }
         }
@@ -247,25 +387,29 @@ impl LmCut {
         self.cut.clear();
         self.stack.clear();
         for &f in init {
-            if self.zone[f as usize] != Zone::Goal {
-                self.zone[f as usize] = Zone::BeforeGoal;
+            if self.zone[f as usize] != GOAL {
+                self.zone[f as usize] = BEFORE_GOAL;
                 self.stack.push(f);
             }
         }
         while let Some(f) = self.stack.pop() {
-            for &op in &self.pre_of[f as usize] {
-                if self.supporter[op as usize] != f {
+            let (a, b) = (
+                self.pre_of.start[f as usize] as usize,
+                self.pre_of.start[f as usize + 1] as usize,
+            );
+            for k in a..b {
+                let op = self.pre_of.items[k];
+                if self.ops[op as usize].supporter != f {
                     continue;
                 }
-                let to_goal = self.add[op as usize]
-                    .iter()
-                    .any(|&e| self.zone[e as usize] == Zone::Goal);
-                if to_goal {
+                let effects = self.add.get(op as usize);
+                if effects.iter().any(|&e| self.zone[e as usize] == GOAL) {
                     self.cut.push(op);
                 } else {
-                    for &e in &self.add[op as usize] {
-                        if self.zone[e as usize] != Zone::BeforeGoal {
-                            self.zone[e as usize] = Zone::BeforeGoal;
+                    for &e in effects {
+                        let z = &mut self.zone[e as usize];
+                        if *z != BEFORE_GOAL {
+                            *z = BEFORE_GOAL;
                             self.stack.push(e);
                         }
                     }
@@ -278,25 +422,28 @@ impl LmCut {
     /// current costs (the incremental update's invariant).
     #[cfg(test)]
     fn check_hmax(&mut self, init: &[u32]) {
-        let (hmax, supp_cost) = (self.hmax.clone(), self.supp_cost.clone());
-        let supporter = self.supporter.clone();
+        let hmax = self.hmax.clone();
+        let ops = self.ops.clone();
         self.hmax_exploration(init);
         assert_eq!(
             hmax, self.hmax,
             "incremental h_max differs from a fresh one"
         );
-        assert_eq!(supp_cost, self.supp_cost, "supporter costs differ");
-        for (op, &s) in supporter.iter().enumerate() {
-            if s != NONE {
+        for (op, (old, new)) in ops.iter().zip(&self.ops).enumerate() {
+            assert_eq!(old.supp_cost, new.supp_cost, "supporter costs differ");
+            if old.supporter != NONE {
                 assert_eq!(
-                    self.hmax[s as usize], supp_cost[op],
+                    self.hmax[old.supporter as usize], old.supp_cost,
                     "supporter not maximal"
                 );
-                assert!(self.pre[op].contains(&s), "supporter not a precondition");
+                assert!(
+                    self.pre.get(op).contains(&old.supporter),
+                    "supporter not a precondition"
+                );
             }
         }
         // Keep the incremental supporters: the cut that follows must be the one they give.
-        self.supporter = supporter;
+        self.ops = ops;
     }
 }
 
@@ -324,11 +471,7 @@ impl Heuristic for LmCut {
         let mut h: u32 = 0;
         while self.hmax[self.art_goal as usize] != 0 {
             for (z, &hm) in self.zone.iter_mut().zip(&self.hmax) {
-                *z = if hm == INF {
-                    Zone::Unreached
-                } else {
-                    Zone::Reached
-                };
+                *z = if hm == INF { UNREACHED } else { REACHED };
             }
             self.mark_goal_zone();
             self.find_cut(&init);
