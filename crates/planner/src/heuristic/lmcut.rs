@@ -177,6 +177,10 @@ pub struct LmCut {
     stack: Vec<u32>,
     cut: Vec<u32>,
     init: Vec<u32>,
+    /// Per round: the operators each fact supports, ascending (offsets per fact, then ids),
+    /// so that the cut's search visits only supported operators.
+    supported_start: Vec<u32>,
+    supported: Vec<u32>,
 }
 
 impl LmCut {
@@ -245,6 +249,8 @@ impl LmCut {
             stack: Vec::new(),
             cut: Vec::new(),
             init: Vec::new(),
+            supported_start: vec![0; nfa + 1],
+            supported: vec![0; no],
         }
     }
 
@@ -383,7 +389,34 @@ impl LmCut {
         }
     }
 
+    /// Groups the reached operators by supporter (a counting sort, ascending ids).
+    fn index_supported(&mut self) {
+        let start = &mut self.supported_start;
+        start.fill(0);
+        for s in &self.ops {
+            if s.supporter != NONE {
+                start[s.supporter as usize + 1] += 1;
+            }
+        }
+        for i in 1..start.len() {
+            start[i] += start[i - 1];
+        }
+        for (op, s) in self.ops.iter().enumerate() {
+            if s.supporter != NONE {
+                let slot = &mut start[s.supporter as usize];
+                self.supported[*slot as usize] = op as u32;
+                *slot += 1;
+            }
+        }
+        // The fill moved each start to the next fact's: shift back.
+        for i in (1..start.len()).rev() {
+            start[i] = start[i - 1];
+        }
+        start[0] = 0;
+    }
+
     fn find_cut(&mut self, init: &[u32]) {
+        self.index_supported();
         self.cut.clear();
         self.stack.clear();
         for &f in init {
@@ -394,14 +427,11 @@ impl LmCut {
         }
         while let Some(f) = self.stack.pop() {
             let (a, b) = (
-                self.pre_of.start[f as usize] as usize,
-                self.pre_of.start[f as usize + 1] as usize,
+                self.supported_start[f as usize] as usize,
+                self.supported_start[f as usize + 1] as usize,
             );
             for k in a..b {
-                let op = self.pre_of.items[k];
-                if self.ops[op as usize].supporter != f {
-                    continue;
-                }
+                let op = self.supported[k];
                 let effects = self.add.get(op as usize);
                 if effects.iter().any(|&e| self.zone[e as usize] == GOAL) {
                     self.cut.push(op);
