@@ -98,9 +98,14 @@ pub enum Error {
     /// A study run planned but not executed: a bug of the study.
     #[error("internal: teacher #{teacher} problem {problem}: an execution is missing")]
     ExecutionMissing { teacher: u32, problem: String },
-    /// The study's teacher count is not 1..=8 (`StudyConfig::validate`).
-    #[error("--teachers: {teachers} is not in 1..=8 (the study has eight teachers)")]
-    StudyTeachers { teachers: usize },
+    /// The study's teacher count is not 1..=N, N the teachers of its set
+    /// (`StudyConfig::validate`); `has` says so: `the study has eight teachers`.
+    #[error("--teachers: {teachers} is not in 1..={available} ({has})")]
+    StudyTeachers {
+        teachers: usize,
+        available: usize,
+        has: &'static str,
+    },
     /// A study cell the teachers cannot be cast in (`StudyConfig::validate`); `cell` names it.
     // The simulator's error is shown, not chained as `source` (it would print twice).
     #[error("{cell}: {}", cell_problem(.error))]

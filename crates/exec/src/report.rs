@@ -73,13 +73,20 @@ pub struct TeacherRow {
     pub missing_skills: Vec<MissingSkills>,
 }
 
-/// One problem: arrangement I as init, arrangement J as goal.
+/// One problem: arrangement I as init, arrangement J as goal (the paper's study), or a named
+/// kitting problem.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProblemRow {
-    /// `I_J`.
+    /// `I_J`, or the kitting problem's name with underscores (`sort_from_initial`).
     pub id: String,
-    pub init_teacher: u32,
-    pub goal_teacher: u32,
+    /// The kitting problem's name, `sort from initial` (absent in the paper's study).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// The teachers whose arrangements are init and goal (the paper's study only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub init_teacher: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub goal_teacher: Option<u32>,
     pub init: String,
     pub goal: String,
     /// Goal atoms, `(is_stacked_on cube_red cube_yellow)`.
@@ -169,6 +176,42 @@ pub struct Timings {
     pub total_s: f64,
 }
 
+/// The median and the maximum of some planner calls' wall times.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct TimeSummary {
+    pub count: usize,
+    pub median_ms: f64,
+    pub max_ms: f64,
+}
+
+impl TimeSummary {
+    /// `None` for no times; the median of an even count is the mean of the middle two.
+    pub fn of(times: &[f64]) -> Option<TimeSummary> {
+        let mut sorted = times.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let n = sorted.len();
+        let max_ms = *sorted.last()?;
+        let median_ms = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            (sorted[n / 2 - 1] + sorted[n / 2]) / 2.0
+        };
+        Some(TimeSummary {
+            count: n,
+            median_ms,
+            max_ms,
+        })
+    }
+}
+
+/// Planning times of a study: per run (every planner call, diagnosis included) and of the
+/// runs that found a plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanTimes {
+    pub all: TimeSummary,
+    pub solved: TimeSummary,
+}
+
 /// report.json.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
@@ -179,7 +222,9 @@ pub struct Report {
     pub problems: Vec<ProblemRow>,
     pub runs: Vec<RunRow>,
     pub totals: Totals,
-    pub paper: PaperRow,
+    /// The paper's figures, beside the paper's study only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper: Option<PaperRow>,
     pub timings: Timings,
 }
 
@@ -206,14 +251,14 @@ fn percent(part: usize, whole: usize) -> String {
 /// the words after the colon come from the phrase table `semskill plan` uses
 /// ([`skill::explain::Need`]), objects called `noun`.
 pub fn missing_message(count: usize, kinds: &[String], noun: &str) -> String {
-    let kinds: Vec<skill::SkillKind> = kinds
+    let roles: Vec<skill::explain::SkillRole> = kinds
         .iter()
-        .filter_map(|k| skill::explain::kind_named(k))
+        .filter_map(|k| skill::explain::role_named(k))
         .collect();
     let problems = if count == 1 { "problem" } else { "problems" };
     format!(
         "{count} {problems} without a plan: {}",
-        skill::explain::Need::all(&kinds, noun)
+        skill::explain::Need::roles(&roles, noun)
     )
 }
 
@@ -269,17 +314,30 @@ impl Report {
             format!("{}/{}", s.executed, s.runs)
         );
         out.push('\n');
-        let _ = writeln!(
-            out,
-            "planned:  {}/{} runs ({}); the paper: {}/{} ({}) {}",
-            s.planned,
-            s.runs,
-            percent(s.planned, s.runs),
-            self.paper.planned,
-            self.paper.runs,
-            percent(self.paper.planned, self.paper.runs),
-            self.paper.note
-        );
+        match &self.paper {
+            Some(paper) => {
+                let _ = writeln!(
+                    out,
+                    "planned:  {}/{} runs ({}); the paper: {}/{} ({}) {}",
+                    s.planned,
+                    s.runs,
+                    percent(s.planned, s.runs),
+                    paper.planned,
+                    paper.runs,
+                    percent(paper.planned, paper.runs),
+                    paper.note
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    out,
+                    "planned:  {}/{} runs ({})",
+                    s.planned,
+                    s.runs,
+                    percent(s.planned, s.runs)
+                );
+            }
+        }
         let _ = writeln!(
             out,
             "          lost to missing skills: {} run(s) ({} of all runs); lost otherwise: {}",
@@ -319,7 +377,29 @@ impl Report {
             "time: record {:.2} s, learn {:.3} s, problems {:.2} s, plan {:.3} s, execute {:.2} s; total {:.2} s",
             t.record_s, t.learn_s, t.problems_s, t.plan_s, t.execute_s, t.total_s
         );
+        if let Some(p) = self.plan_times() {
+            let _ = writeln!(
+                out,
+                "time: planning per run: median {:.1} ms, max {:.1} ms ({} runs; {} plans found: median {:.1} ms, max {:.1} ms)",
+                p.all.median_ms, p.all.max_ms, p.all.count, p.solved.count, p.solved.median_ms, p.solved.max_ms
+            );
+        }
         out
+    }
+
+    /// The planner calls' wall times, every run's and the solved ones' (`None` without runs).
+    pub fn plan_times(&self) -> Option<PlanTimes> {
+        let all: Vec<f64> = self.runs.iter().map(|r| r.plan.time_ms).collect();
+        let solved: Vec<f64> = self
+            .runs
+            .iter()
+            .filter(|r| r.plan.status == "solved")
+            .map(|r| r.plan.time_ms)
+            .collect();
+        Some(PlanTimes {
+            all: TimeSummary::of(&all)?,
+            solved: TimeSummary::of(&solved).unwrap_or_default(),
+        })
     }
 
     /// Per teacher: missing-skill summaries, other planning failures and execution failures.
@@ -363,6 +443,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn plan_times_are_the_median_and_the_maximum() {
+        assert_eq!(TimeSummary::of(&[]), None);
+        let odd = TimeSummary::of(&[3.0, 1.0, 2.0]).unwrap();
+        assert_eq!((odd.count, odd.median_ms, odd.max_ms), (3, 2.0, 3.0));
+        let even = TimeSummary::of(&[4.0, 1.0, 2.0, 8.0]).unwrap();
+        assert_eq!((even.median_ms, even.max_ms), (3.0, 8.0));
+    }
+
+    #[test]
     fn times_and_messages_read_as_the_paper_writes_them() {
         assert_eq!(minutes_seconds(234.0), "3:54");
         assert_eq!(minutes_seconds(59.6), "1:00");
@@ -374,6 +463,10 @@ mod tests {
         assert_eq!(
             missing_message(1, &["stack".to_string(), "pick".to_string()], "block"),
             "1 problem without a plan: no skill lifts a block off a spot, and none puts a held block on another block: demonstrate pick and stack"
+        );
+        assert_eq!(
+            missing_message(16, &["place_into_tray".to_string()], "part"),
+            "16 problems without a plan: no skill puts a held part into a tray: demonstrate place_into_tray"
         );
         assert_eq!(rate(1, 0), 0.0);
         assert!((rate(419, 448) - 0.935).abs() < 1e-3);

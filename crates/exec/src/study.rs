@@ -3,6 +3,10 @@
 //! they leave is a problem, every problem is planned against every domain, and every plan is
 //! turned into a DRL program and executed in the simulator with its effects checked.
 //!
+//! A cell with a container class runs the kitting study instead ([`StudySet`]): the kitting
+//! teachers ([`sim::kitting_teachers`]) and the kitting problem set ([`sim::kitting_problems`]),
+//! each problem named (`sort from initial`) rather than a pair of teachers.
+//!
 //! Nothing is written here: [`run_study`] returns the report and the output files in memory
 //! (relative path → bytes), so the caller can replace the output directory atomically. Results
 //! are deterministic for a seed whatever the thread scheduling (rayon maps keep their order);
@@ -32,15 +36,66 @@ use std::time::{Duration, Instant};
 /// Name of every learned domain (as `semskill learn`'s default), so one problem file fits all.
 pub const DOMAIN_NAME: &str = "semskill";
 
+/// Which teachers and problems a study runs, chosen by its cell ([`StudySet::of`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StudySet {
+    /// The paper's: the eight teachers of [`sim::study_teachers`], every ordered pair of the
+    /// arrangements they leave a problem `I_J`.
+    Paper,
+    /// A cell with a container class: the three teachers of [`sim::kitting_teachers`] and the
+    /// named problems of [`sim::kitting_problems`].
+    Kitting,
+}
+
+impl StudySet {
+    /// The kitting set when a class of the cell is a container, else the paper's.
+    pub fn of(cell: &Cell) -> StudySet {
+        if cell
+            .config()
+            .classes
+            .values()
+            .any(|c| c.container.is_some())
+        {
+            StudySet::Kitting
+        } else {
+            StudySet::Paper
+        }
+    }
+
+    /// How many teachers the set has (`--teachers` is 1 to this).
+    pub fn size(self) -> usize {
+        match self {
+            StudySet::Paper => 8,
+            StudySet::Kitting => 3,
+        }
+    }
+
+    /// The set's teachers cast in `cell`.
+    pub fn teachers(self, cell: &Cell) -> Result<Vec<TeacherProfile>, sim::Error> {
+        match self {
+            StudySet::Paper => sim::study_teachers(cell),
+            StudySet::Kitting => sim::kitting_teachers(cell),
+        }
+    }
+
+    /// `the study has eight teachers`, for the `--teachers` message.
+    fn has(self) -> &'static str {
+        match self {
+            StudySet::Paper => "the study has eight teachers",
+            StudySet::Kitting => "the kitting study has three teachers",
+        }
+    }
+}
+
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StudyConfig {
-    /// The simulated cell (the paper's by default); the teachers are cast in it by
-    /// [`sim::study_teachers`].
+    /// The simulated cell (the paper's by default); it chooses the [`StudySet`], whose
+    /// teachers are cast in it.
     pub cell: Cell,
     /// Seeds the teachers' hands and cameras and the execution cameras.
     pub seed: u64,
-    /// The first N of the eight teachers (1..=8).
+    /// The first N of the set's teachers (1..=8 for the paper's, 1..=3 for kitting).
     pub teachers: usize,
     /// Only the first N problems (in `I_J` order), for quick runs.
     pub problems_limit: Option<usize>,
@@ -71,12 +126,15 @@ impl StudyConfig {
     /// be cast in, and a gripper the generated code can operate. `cell_name` names the cell in
     /// errors (its file, or "the embedded paper cell").
     pub fn validate(&self, cell_name: &str) -> Result<(), Error> {
-        if !(1..=8).contains(&self.teachers) {
-            return Err(Error::StudyTeachers {
-                teachers: self.teachers,
-            });
+        let set = StudySet::of(&self.cell);
+        if !(1..=set.size()).contains(&self.teachers) {
+            return Err(teachers_error(self.teachers, set));
         }
-        sim::study_teachers(&self.cell).map_err(|error| Error::StudyCell {
+        let cast = match set {
+            StudySet::Paper => sim::study_teachers(&self.cell).map(|_| ()),
+            StudySet::Kitting => sim::kitting_problems(&self.cell).map(|_| ()),
+        };
+        cast.map_err(|error| Error::StudyCell {
             cell: cell_name.to_string(),
             error,
         })?;
@@ -100,6 +158,14 @@ impl StudyConfig {
             });
         }
         Ok(())
+    }
+}
+
+fn teachers_error(teachers: usize, set: StudySet) -> Error {
+    Error::StudyTeachers {
+        teachers,
+        available: set.size(),
+        has: set.has(),
     }
 }
 
@@ -190,13 +256,31 @@ struct Taught {
     warnings: Vec<String>,
 }
 
+/// An arrangement of a problem, perceived once as a scene.
+struct PerceivedScene {
+    /// Its file, `scenes/STEM.jsonl`: the teacher's number, or a kitting arrangement's name.
+    stem: String,
+    arrangement: Arrangement,
+    snapshot: Snapshot,
+    /// The scene file's text.
+    text: String,
+}
+
 /// One problem, built once for every domain.
 struct StudyProblem {
+    /// `I_J` (the paper's), or the name with underscores (`sort_from_initial`).
     id: String,
-    init_teacher: usize,
-    goal_teacher: usize,
+    /// The kitting problem's name, `sort from initial`.
+    name: Option<String>,
+    /// The initial and goal arrangements: indices into the perceived scenes.
+    init: usize,
+    goal: usize,
+    /// The teachers who left them (the paper's problems).
+    teachers: Option<(u32, u32)>,
     text: String,
     goal_atoms: Vec<String>,
+    /// Mixed into its executions' seeds.
+    seed_key: [u64; 2],
 }
 
 /// Planning result of one run.
@@ -271,12 +355,46 @@ fn kind_name(kind: SkillKind) -> &'static str {
     kind.base_name().unwrap_or("other")
 }
 
-const ATOMIC: [SkillKind; 4] = [
-    SkillKind::Pick,
-    SkillKind::Place,
-    SkillKind::Stack,
-    SkillKind::Unstack,
-];
+/// The roles an unsolved problem is diagnosed with, by skill name base: the atomic kinds,
+/// and for each container class of the cell (sorted) taking out of it and putting into it
+/// (`pick_from_tray`, `place_into_tray`).
+fn diagnosed_roles(cell: &Cell) -> Vec<String> {
+    let mut roles: Vec<String> = skill::explain::ATOMIC
+        .iter()
+        .filter_map(|k| k.base_name())
+        .map(str::to_string)
+        .collect();
+    for (class, c) in &cell.config().classes {
+        if c.container.is_some() {
+            for kind in [SkillKind::PickFrom, SkillKind::PlaceInto] {
+                roles.push(
+                    skill::explain::SkillRole {
+                        kind,
+                        class: Some(sensing::ids::safe_identifier(class)),
+                    }
+                    .name(),
+                );
+            }
+        }
+    }
+    roles
+}
+
+/// How the study's domains are written: the kitting set's say that two parameters of one
+/// type are two objects (`stack ?x ?y - cube` never stacks a cube on itself; with parts of
+/// several classes the planner otherwise frees the gripper so); the paper's are as `semskill
+/// learn` writes them.
+fn domain_options(cell: &Cell) -> skill::domain::DomainOptions {
+    skill::domain::DomainOptions {
+        inequality: StudySet::of(cell) == StudySet::Kitting,
+        ..skill::domain::DomainOptions::default()
+    }
+}
+
+/// The role of a learned skill: its name's base (`pick`, `place_into_tray`).
+fn role_of(skill: &skill::Skill) -> Option<String> {
+    skill::naming::base_name_of(skill)
+}
 
 /// Learns one teacher's recording into a library and its domain and DRL module.
 fn learn_teacher(
@@ -305,7 +423,12 @@ fn learn_teacher(
             frames: recording.frames.len(),
         });
     }
-    let domain = skill::domain_from_library(&library, &learned.vocabulary, DOMAIN_NAME)?;
+    let domain = skill::domain::domain_from_library_with(
+        &library,
+        &learned.vocabulary,
+        DOMAIN_NAME,
+        domain_options(&config.cell),
+    )?;
     let domain_text = pddl::print_domain(&domain);
     // Plan against the domain as the file reads back, exactly what `semskill plan` would see.
     let domain = pddl::parse_domain(
@@ -410,13 +533,13 @@ fn solve(domain: &Domain, problem: &Problem, limit: Duration) -> Result<planner:
 }
 
 /// Plans one problem against one domain; an unsolved problem is diagnosed by adding, from
-/// other teachers' libraries, the atomic kinds this library lacks.
+/// other teachers' libraries, the roles ([`diagnosed_roles`]) this library lacks.
 fn plan_run(
     taught: &[Taught],
     teacher: usize,
     problems: &[StudyProblem],
     index: usize,
-    donors: &BTreeMap<SkillKind, usize>,
+    donors: &BTreeMap<String, usize>,
     config: &StudyConfig,
 ) -> Result<Planned, Error> {
     let t = &taught[teacher];
@@ -483,10 +606,7 @@ fn plan_run(
             row.status = "unsolvable".into();
             row.unreachable_goals = explanation.unreachable_goals();
             row.explanation = explanation.to_string();
-            row.needs = diagnose_missing(taught, teacher, &sp.text, &file, donors, config)?
-                .into_iter()
-                .map(|k| kind_name(k).to_string())
-                .collect();
+            row.needs = diagnose_missing(taught, teacher, &sp.text, &file, donors, config)?;
             None
         }
         Status::LimitReached(limit) => {
@@ -504,48 +624,59 @@ fn plan_run(
     })
 }
 
-/// The smallest set of atomic kinds the teacher's library lacks whose skills (as another
-/// teacher learned them) make the problem solvable: each kind alone first, then all together.
+/// The smallest set of roles ([`diagnosed_roles`]) the teacher's library lacks whose skills
+/// (as another teacher learned them) make the problem solvable: each role alone first, then
+/// all together.
 fn diagnose_missing(
     taught: &[Taught],
     teacher: usize,
     problem_text: &str,
     file: &str,
-    donors: &BTreeMap<SkillKind, usize>,
+    donors: &BTreeMap<String, usize>,
     config: &StudyConfig,
-) -> Result<Vec<SkillKind>, Error> {
+) -> Result<Vec<String>, Error> {
     let t = &taught[teacher];
-    let missing: Vec<SkillKind> = ATOMIC
+    let missing: Vec<String> = diagnosed_roles(&config.cell)
         .into_iter()
-        .filter(|k| !t.library.skills.iter().any(|s| s.kind == *k))
-        .filter(|k| donors.contains_key(k))
+        .filter(|r| {
+            !t.library
+                .skills
+                .iter()
+                .any(|s| role_of(s).as_ref() == Some(r))
+        })
+        .filter(|r| donors.contains_key(r))
         .collect();
-    let mut candidates: Vec<Vec<SkillKind>> = missing.iter().map(|k| vec![*k]).collect();
+    let mut candidates: Vec<Vec<String>> = missing.iter().map(|r| vec![r.clone()]).collect();
     if missing.len() > 1 {
         candidates.push(missing.clone());
     }
-    for kinds in candidates {
+    for roles in candidates {
         let mut library = t.library.clone();
-        for kind in &kinds {
-            let Some(&donor) = donors.get(kind) else {
+        for role in &roles {
+            let Some(&donor) = donors.get(role) else {
                 continue;
             };
             if let Some(skill) = taught[donor]
                 .library
                 .skills
                 .iter()
-                .find(|s| s.kind == *kind)
+                .find(|s| role_of(s).as_ref() == Some(role))
             {
                 library.add(skill.clone());
             }
         }
-        let domain = skill::domain_from_library(&library, &t.vocabulary, DOMAIN_NAME)?;
+        let domain = skill::domain::domain_from_library_with(
+            &library,
+            &t.vocabulary,
+            DOMAIN_NAME,
+            domain_options(&config.cell),
+        )?;
         let Ok(problem) = pddl::parse_problem_for_domain(problem_text, file, &domain) else {
             continue;
         };
         if let Ok(solution) = solve(&domain, &problem, config.plan_time_limit) {
             if matches!(solution.status, Status::Solved(_)) {
-                return Ok(kinds);
+                return Ok(roles);
             }
         }
     }
@@ -565,11 +696,10 @@ pub fn run_study(
         run.drl.park = Some(geom::posx_from_pose(&cell.config().robot.park.pose()));
     }
     let run = &run;
-    let all = sim::study_teachers(cell)?;
+    let set = StudySet::of(cell);
+    let all = set.teachers(cell)?;
     if config.teachers == 0 || config.teachers > all.len() {
-        return Err(Error::StudyTeachers {
-            teachers: config.teachers,
-        });
+        return Err(teachers_error(config.teachers, set));
     }
     let study_start = Instant::now();
     let mut timings = Timings::default();
@@ -609,17 +739,77 @@ pub fn run_study(
         .collect::<Result<_, _>>()?;
     timings.learn_s = phase_start.elapsed().as_secs_f64();
 
-    // Problems: each arrangement perceived as a scene, every ordered pair a problem.
+    // Problems: each arrangement perceived as a scene; the paper's every ordered pair of the
+    // teachers' arrangements, the kitting set's named problems.
     let phase_start = Instant::now();
-    let c = counter(Phase::Problems, taught.len(), progress);
-    let scenes: Vec<(Snapshot, String)> = taught
-        .par_iter()
-        .map(|t| {
-            let s = perceive_arrangement(
-                cell,
-                &t.profile.final_arrangement,
-                mix(&[config.seed, 2, u64::from(t.profile.number)]),
-                &config.run,
+    // (stem, arrangement, seed) of every scene, and the problems as scene indices.
+    let mut wanted: Vec<(String, Arrangement, u64)> = Vec::new();
+    let mut pairs: Vec<(
+        String,
+        Option<String>,
+        usize,
+        usize,
+        Option<(u32, u32)>,
+        [u64; 2],
+    )> = Vec::new();
+    match set {
+        StudySet::Paper => {
+            for t in &taught {
+                let number = t.profile.number;
+                wanted.push((
+                    number.to_string(),
+                    t.profile.final_arrangement.clone(),
+                    mix(&[config.seed, 2, u64::from(number)]),
+                ));
+            }
+            for (i, ti) in taught.iter().enumerate() {
+                for (j, tj) in taught.iter().enumerate() {
+                    if i == j {
+                        continue;
+                    }
+                    let (a, b) = (ti.profile.number, tj.profile.number);
+                    let key = [u64::from(a), u64::from(b)];
+                    pairs.push((format!("{a}_{b}"), None, i, j, Some((a, b)), key));
+                }
+            }
+        }
+        StudySet::Kitting => {
+            let mut scene_of = |stem: &str, arrangement: &Arrangement| -> usize {
+                if let Some(i) = wanted.iter().position(|(_, a, _)| a == arrangement) {
+                    return i;
+                }
+                let index = wanted.len() as u64;
+                wanted.push((
+                    stem.to_string(),
+                    arrangement.clone(),
+                    mix(&[config.seed, 2, 1000 + index]),
+                ));
+                wanted.len() - 1
+            };
+            for (index, p) in sim::kitting_problems(cell)?.into_iter().enumerate() {
+                // Names read `GOAL from START`: each arrangement's scene is named after it.
+                let (goal_name, start_name) = p
+                    .name
+                    .split_once(" from ")
+                    .unwrap_or((p.name.as_str(), p.name.as_str()));
+                let init = scene_of(start_name, &p.initial);
+                let goal = scene_of(goal_name, &p.goal);
+                let id = sensing::ids::safe_identifier(&p.name.replace(' ', "_"));
+                pairs.push((id, Some(p.name), init, goal, None, [1000, index as u64]));
+            }
+        }
+    }
+    let c = counter(Phase::Problems, wanted.len(), progress);
+    let scenes: Vec<PerceivedScene> = wanted
+        .into_par_iter()
+        .map(|(stem, arrangement, seed)| {
+            let s = perceive_arrangement(cell, &arrangement, seed, &config.run).map(
+                |(snapshot, text)| PerceivedScene {
+                    stem,
+                    arrangement,
+                    snapshot,
+                    text,
+                },
             );
             c.tick();
             s
@@ -628,38 +818,34 @@ pub fn run_study(
     let vocabulary = taught
         .first()
         .map_or_else(Vocabulary::table3, |t| t.vocabulary.clone());
-    let snapshots: Vec<&Snapshot> = scenes.iter().map(|(s, _)| s).collect();
+    let snapshots: Vec<&Snapshot> = scenes.iter().map(|s| &s.snapshot).collect();
     let reference = reference_domain(&vocabulary, &snapshots)?;
     let mut problems = Vec::new();
-    for (i, ti) in taught.iter().enumerate() {
-        for (j, tj) in taught.iter().enumerate() {
-            if i == j {
-                continue;
-            }
-            let (a, b) = (ti.profile.number, tj.profile.number);
-            let id = format!("{a}_{b}");
-            let built = skill::problem_from_scenes(
-                &scenes[i].0,
-                &scenes[j].0,
-                &config.problem.goal_predicates,
-                &reference,
-                &vocabulary,
-                &format!("problem_{id}"),
-                skill::ProblemOptions::default(),
-            )?;
-            let problem = &built.problem;
-            problems.push(StudyProblem {
-                id,
-                init_teacher: i,
-                goal_teacher: j,
-                text: built.to_pddl(),
-                goal_atoms: problem
-                    .goal
-                    .iter()
-                    .map(std::string::ToString::to_string)
-                    .collect(),
-            });
-        }
+    for (id, name, init, goal, teachers, seed_key) in pairs {
+        let built = skill::problem_from_scenes(
+            &scenes[init].snapshot,
+            &scenes[goal].snapshot,
+            &config.problem.goal_predicates,
+            &reference,
+            &vocabulary,
+            &format!("problem_{id}"),
+            skill::ProblemOptions::default(),
+        )?;
+        let problem = &built.problem;
+        problems.push(StudyProblem {
+            text: built.to_pddl(),
+            goal_atoms: problem
+                .goal
+                .iter()
+                .map(std::string::ToString::to_string)
+                .collect(),
+            id,
+            name,
+            init,
+            goal,
+            teachers,
+            seed_key,
+        });
     }
     if let Some(limit) = config.problems_limit {
         problems.truncate(limit);
@@ -668,10 +854,12 @@ pub fn run_study(
 
     // Plan: every problem against every domain.
     let phase_start = Instant::now();
-    let mut donors: BTreeMap<SkillKind, usize> = BTreeMap::new();
+    let mut donors: BTreeMap<String, usize> = BTreeMap::new();
     for (index, t) in taught.iter().enumerate() {
         for s in &t.library.skills {
-            donors.entry(s.kind).or_insert(index);
+            if let Some(role) = role_of(s) {
+                donors.entry(role).or_insert(index);
+            }
         }
     }
     let pairs: Vec<(usize, usize)> = (0..taught.len())
@@ -700,13 +888,12 @@ pub fn run_study(
         .map(|&(p, plan)| {
             let t = &taught[p.teacher];
             let sp = &problems[p.problem];
-            let init = &taught[sp.init_teacher].profile;
             let seed = mix(&[
                 config.seed,
                 3,
                 u64::from(t.profile.number),
-                u64::from(init.number),
-                u64::from(taught[sp.goal_teacher].profile.number),
+                sp.seed_key[0],
+                sp.seed_key[1],
             ]);
             let options = RunOptions {
                 program_stem: program_stem(run.target, &sp.id),
@@ -714,7 +901,7 @@ pub fn run_study(
             };
             let e = execute_plan(
                 cell,
-                &init.final_arrangement,
+                &scenes[sp.init].arrangement,
                 seed,
                 &t.library,
                 plan,
@@ -767,10 +954,13 @@ fn run_files(
         .iter()
         .map(|(t, action)| serde_json::json!({"t": t, "action": action}))
         .collect();
-    let run = serde_json::json!({
+    let mut run = serde_json::json!({
         "format": "semskill-run", "version": 1, "teacher": teacher, "problem": problem.id,
         "reached": e.reached(), "outcome": outcome, "steps": steps,
     });
+    if let (Some(name), Some(fields)) = (&problem.name, run.as_object_mut()) {
+        fields.insert("name".into(), serde_json::Value::String(name.clone()));
+    }
     files.push((dir.join("run.json"), format!("{run:#}\n").into_bytes()));
     files.push((dir.join("problem.pddl"), problem.text.clone().into_bytes()));
     files.push((
@@ -790,15 +980,15 @@ fn run_files(
 fn assemble(
     config: &StudyConfig,
     taught: &[Taught],
-    scenes: &[(Snapshot, String)],
+    scenes: &[PerceivedScene],
     problems: &[StudyProblem],
     planned: Vec<Planned>,
     executions: Vec<crate::run::Execution>,
     timings: Timings,
 ) -> Result<StudyOutput, Error> {
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
-    let spot_ids = config.cell.spot_ids();
-    for (t, (_, scene)) in taught.iter().zip(scenes) {
+    let cell = &config.cell;
+    for t in taught {
         let dir = PathBuf::from("teachers").join(t.profile.number.to_string());
         files.push((
             dir.join("recording.jsonl"),
@@ -822,9 +1012,11 @@ fn assemble(
             dir.join("skills.json"),
             library.to_json_string()?.into_bytes(),
         ));
+    }
+    for scene in scenes {
         files.push((
-            PathBuf::from("scenes").join(format!("{}.jsonl", t.profile.number)),
-            scene.clone().into_bytes(),
+            PathBuf::from("scenes").join(format!("{}.jsonl", scene.stem)),
+            scene.text.clone().into_bytes(),
         ));
     }
     for p in problems {
@@ -875,7 +1067,7 @@ fn assemble(
                         frames,
                     )?;
                 }
-                let goal = &taught[sp.goal_teacher].profile.final_arrangement;
+                let goal = &scenes[sp.goal].arrangement;
                 Some(ExecutionRow {
                     truth_reached: e.true_arrangement.as_ref() == Some(goal),
                     reached: e.reached(),
@@ -896,13 +1088,17 @@ fn assemble(
         });
     }
 
-    // What the cell's objects are called in messages (`cube`).
-    let noun = config
-        .cell
-        .config()
-        .objects
-        .first()
-        .map_or_else(|| "object".to_string(), |o| o.class.clone());
+    // What the cell's objects are called in messages: `cube` (the paper's first object's
+    // class), `part` (kitting: parts of several classes).
+    let set = StudySet::of(cell);
+    let noun = match set {
+        StudySet::Paper => cell
+            .config()
+            .objects
+            .first()
+            .map_or_else(|| "object".to_string(), |o| o.class.clone()),
+        StudySet::Kitting => "part".to_string(),
+    };
     let mut teachers = Vec::with_capacity(taught.len());
     for t in taught {
         let mine: Vec<&RunRow> = runs
@@ -921,7 +1117,7 @@ fn assemble(
             demonstrated: demonstrated(&t.recording.skills),
             demo_time_s: t.recording.demo_time_s,
             frames: t.recording.frames.len(),
-            arrangement: t.profile.final_arrangement.describe(&spot_ids),
+            arrangement: cell.describe(&t.profile.final_arrangement),
             skills: t
                 .library
                 .skills
@@ -983,28 +1179,24 @@ fn assemble(
             .iter()
             .map(|p| ProblemRow {
                 id: p.id.clone(),
-                init_teacher: taught[p.init_teacher].profile.number,
-                goal_teacher: taught[p.goal_teacher].profile.number,
-                init: taught[p.init_teacher]
-                    .profile
-                    .final_arrangement
-                    .describe(&spot_ids),
-                goal: taught[p.goal_teacher]
-                    .profile
-                    .final_arrangement
-                    .describe(&spot_ids),
+                name: p.name.clone(),
+                init_teacher: p.teachers.map(|t| t.0),
+                goal_teacher: p.teachers.map(|t| t.1),
+                init: cell.describe(&scenes[p.init].arrangement),
+                goal: cell.describe(&scenes[p.goal].arrangement),
                 goal_atoms: p.goal_atoms.clone(),
             })
             .collect(),
         runs,
         totals,
-        paper: PaperRow {
+        // The paper's figures compare with the paper's study only.
+        paper: (set == StudySet::Paper).then(|| PaperRow {
             runs: PAPER_RUNS,
             planned: PAPER_SOLVED,
             planned_rate: rate(PAPER_SOLVED, PAPER_RUNS),
             note: "(7 domains 100 %, domain #1 48 %: its volunteer never demonstrated unstack)"
                 .to_string(),
-        },
+        }),
         timings,
     };
     files.push((PathBuf::from("report.json"), report.to_json().into_bytes()));

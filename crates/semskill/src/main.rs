@@ -192,10 +192,12 @@ enum Command {
         /// Seed of the teachers' and camera's randomness (the same seed, the same study).
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Only the first N teachers (1..=8).
-        #[arg(long, default_value_t = 8)]
-        teachers: usize,
-        /// Simulated cell (TOML, docs/simulator.md); the paper's cell by default.
+        /// Only the first N teachers (1..=8; 1..=3 in a cell with containers, the kitting
+        /// study); all of them by default.
+        #[arg(long)]
+        teachers: Option<usize>,
+        /// Simulated cell (TOML, docs/simulator.md); the paper's cell by default. A cell with a
+        /// container class runs the kitting study (docs/study.md).
         #[arg(long)]
         cell: Option<PathBuf>,
         /// Configuration file (TOML): its [network], [drl] and [problem] sections apply.

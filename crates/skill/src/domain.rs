@@ -747,11 +747,22 @@ pub fn problem_from_scenes(
         .map(String::as_str)
         .filter(|id| init.nodes.contains_key(*id))
         .collect();
+    // A fixed container keeps its clear atom: no skill stacks on a container's type, and
+    // the skills that put parts into it ask for it.
+    let is_container = |id: &str| {
+        init.nodes
+            .get(id)
+            .is_some_and(|info| containers.contains(&info.class))
+    };
     for id in &fixed {
-        notes.push(format!(
-            "{}: fixed, never moved and nothing put on it ({CLEAR_PREDICATE} left out)",
-            names[id]
-        ));
+        notes.push(if is_container(id) {
+            format!("{}: fixed, never moved (parts go into it)", names[id])
+        } else {
+            format!(
+                "{}: fixed, never moved and nothing put on it ({CLEAR_PREDICATE} left out)",
+                names[id]
+            )
+        });
     }
     notes.extend(renamed);
 
@@ -792,7 +803,10 @@ pub fn problem_from_scenes(
         );
     }
     for t in &facts {
-        if t.predicate == CLEAR_PREDICATE && fixed.contains(t.from.as_str()) {
+        if t.predicate == CLEAR_PREDICATE
+            && fixed.contains(t.from.as_str())
+            && !is_container(&t.from)
+        {
             continue;
         }
         let (atom, tys) = ground(t).map_err(|n| {
@@ -836,7 +850,14 @@ pub fn problem_from_scenes(
                 domain.name
             )));
         }
-        if let Some(object) = t.nodes().find(|n| fixed.contains(n)) {
+        // A fixed container stays where it is, but parts go into it: its container slot
+        // (`is_inside(o, c)`'s c) is no move of it.
+        let container_slot = |n: &str| {
+            crate::naming::CONTAINER_SLOTS
+                .iter()
+                .any(|(p, slot)| *p == t.predicate && t.nodes().nth(*slot) == Some(n))
+        };
+        if let Some(object) = t.nodes().find(|n| fixed.contains(*n) && !container_slot(n)) {
             if !init_atoms.contains(&atom) {
                 return Err(Error::MovesFixed {
                     object: object.to_string(),

@@ -81,6 +81,59 @@ pub fn kind_named(name: &str) -> Option<SkillKind> {
     .find(|k| k.base_name() == Some(name))
 }
 
+/// A skill to demonstrate by its name's parts: the kind and, for the kinds named by a
+/// container's class ([`SkillKind::named_by_class`]), that class (`place_into_tray`).
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
+pub struct SkillRole {
+    pub kind: SkillKind,
+    pub class: Option<String>,
+}
+
+impl SkillRole {
+    /// The skill's name base: `pick`, `place_into_tray`.
+    pub fn name(&self) -> String {
+        let base = self.kind.base_name().unwrap_or("skill");
+        match &self.class {
+            Some(class) if self.kind.named_by_class() => format!("{base}_{class}"),
+            _ => base.to_string(),
+        }
+    }
+
+    /// What it does, after "no skill": `puts a held part into a tray`.
+    pub fn does(&self, noun: &str) -> String {
+        match (&self.class, self.kind) {
+            (Some(class), SkillKind::PickFrom) => {
+                format!(
+                    "takes {} {noun} out of {} {class}",
+                    article(noun),
+                    article(class)
+                )
+            }
+            (Some(class), SkillKind::PlaceInto) => {
+                format!("puts a held {noun} into {} {class}", article(class))
+            }
+            _ => what_it_does(self.kind, noun),
+        }
+    }
+}
+
+/// The role a skill name base stands for: `unstack`, `pick_from_tray` (class `tray`);
+/// `None` for a name no kind has.
+pub fn role_named(name: &str) -> Option<SkillRole> {
+    if let Some(kind) = kind_named(name) {
+        return Some(SkillRole { kind, class: None });
+    }
+    [SkillKind::PickFrom, SkillKind::PlaceInto]
+        .into_iter()
+        .find_map(|kind| {
+            let class = name.strip_prefix(kind.base_name()?)?.strip_prefix('_')?;
+            (!class.is_empty()).then(|| SkillRole {
+                kind,
+                class: Some(class.to_string()),
+            })
+        })
+}
+
 /// What to demonstrate so that a task gets a plan.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Need {
@@ -88,6 +141,9 @@ pub enum Need {
     All { kinds: Vec<SkillKind>, noun: String },
     /// A skill of any one of these kinds.
     AnyOf { kinds: Vec<SkillKind>, noun: String },
+    /// A skill of each of these roles (kinds with their containers' classes), in the
+    /// order of [`Need::roles`].
+    Roles { roles: Vec<SkillRole>, noun: String },
     /// `object` rests on no spot and on no other object in the initial scene, so no skill
     /// can grasp it: the scene, not the skills, is at fault.
     Ungraspable { object: String, noun: String },
@@ -102,6 +158,38 @@ impl Need {
         }
     }
 }
+
+impl Need {
+    /// Skills of all `roles`, listed as [`Need::all`] lists kinds (atomic kinds first), then
+    /// the container kinds by class; without repeats.
+    pub fn roles(roles: &[SkillRole], noun: &str) -> Need {
+        let order = |r: &SkillRole| {
+            ORDER
+                .iter()
+                .position(|k| *k == r.kind)
+                .unwrap_or(ORDER.len())
+        };
+        let mut roles = roles.to_vec();
+        roles.sort_by(|a, b| order(a).cmp(&order(b)).then_with(|| a.class.cmp(&b.class)));
+        roles.dedup();
+        Need::Roles {
+            roles,
+            noun: noun.to_string(),
+        }
+    }
+}
+
+/// Kinds in the order messages list them.
+const ORDER: [SkillKind; 8] = [
+    SkillKind::Pick,
+    SkillKind::Place,
+    SkillKind::Stack,
+    SkillKind::Unstack,
+    SkillKind::PickFrom,
+    SkillKind::PlaceInto,
+    SkillKind::PickAndPlace,
+    SkillKind::Other,
+];
 
 fn sorted(kinds: &[SkillKind]) -> Vec<SkillKind> {
     ATOMIC
@@ -143,6 +231,20 @@ impl fmt::Display for Need {
                     "no skill {}: demonstrate {}",
                     does.join(" or "),
                     names(kinds, "or")
+                )
+            }
+            Need::Roles { roles, noun } => {
+                let does: Vec<String> = roles.iter().map(|r| r.does(noun)).collect();
+                let names: Vec<String> = roles.iter().map(SkillRole::name).collect();
+                let names = match names.as_slice() {
+                    [] => String::new(),
+                    [one] => one.clone(),
+                    [init @ .., last] => format!("{} and {last}", init.join(", ")),
+                };
+                write!(
+                    f,
+                    "no skill {}: demonstrate {names}",
+                    does.join(", and none ")
                 )
             }
             Need::Ungraspable { object, noun } => write!(
@@ -332,6 +434,47 @@ mod tests {
             assert_eq!(kind_named(k.base_name().unwrap()), Some(k));
         }
         assert_eq!(kind_named("teleport"), None);
+    }
+
+    #[test]
+    fn roles_named_by_a_container_read_with_its_class_and_atomic_ones_as_kinds() {
+        let role = |name: &str| role_named(name).expect(name);
+        assert_eq!(
+            role("pick_from_tray"),
+            SkillRole {
+                kind: SkillKind::PickFrom,
+                class: Some("tray".into())
+            }
+        );
+        assert_eq!(role("place_into_bin").name(), "place_into_bin");
+        assert_eq!(role("unstack").class, None);
+        assert_eq!(role_named("pick_from"), None);
+        assert_eq!(role_named("teleport"), None);
+        assert_eq!(
+            Need::roles(&[role("place_into_tray"), role("pick_from_tray")], "part").to_string(),
+            "no skill takes a part out of a tray, and none puts a held part into a tray: demonstrate pick_from_tray and place_into_tray"
+        );
+        // Atomic roles alone read exactly as the kinds do.
+        for kinds in [
+            vec![SkillKind::Unstack],
+            vec![SkillKind::Stack, SkillKind::Pick],
+        ] {
+            let roles: Vec<SkillRole> = kinds
+                .iter()
+                .map(|k| SkillRole {
+                    kind: *k,
+                    class: None,
+                })
+                .collect();
+            assert_eq!(
+                Need::roles(&roles, "cube").to_string(),
+                Need::all(&kinds, "cube").to_string()
+            );
+        }
+        assert_eq!(
+            Need::roles(&[role("pick"), role("place_into_tray")], "part").to_string(),
+            "no skill lifts a part off a spot, and none puts a held part into a tray: demonstrate pick and place_into_tray"
+        );
     }
 
     #[test]

@@ -51,7 +51,7 @@ fn the_defaults_are_the_papers_cell() {
     assert_eq!(c.is_holding.dwell_s, 0.0);
     assert_eq!(
         ProblemConfig::default().goal_predicates,
-        ["is_occupying_spot", "is_stacked_on"]
+        ["is_occupying_spot", "is_stacked_on", "is_inside"]
     );
     assert_eq!(
         crate::PlausibilityConfig::default().height_tolerance_m,

@@ -72,7 +72,7 @@ impl Reporter {
 pub fn run(
     out: &Path,
     seed: u64,
-    teachers: usize,
+    teachers: Option<usize>,
     cell_path: Option<&Path>,
     config_path: Option<&Path>,
     force: bool,
@@ -89,6 +89,8 @@ pub fn run(
         |p| p.display().to_string(),
     );
     let defaults = exec::StudyConfig::default();
+    // All the teachers of the cell's study (the paper's eight, kitting's three) by default.
+    let teachers = teachers.unwrap_or_else(|| exec::study::StudySet::of(&cell).size());
     let config = exec::StudyConfig {
         cell,
         seed,
