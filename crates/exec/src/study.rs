@@ -371,6 +371,7 @@ fn diagnosed_roles(cell: &Cell) -> Vec<String> {
                     skill::explain::SkillRole {
                         kind,
                         class: Some(sensing::ids::safe_identifier(class)),
+                        part: None,
                     }
                     .name(),
                 );
@@ -389,6 +390,34 @@ fn domain_options(cell: &Cell) -> skill::domain::DomainOptions {
         inequality: StudySet::of(cell) == StudySet::Kitting,
         ..skill::domain::DomainOptions::default()
     }
+}
+
+/// Whether `skill` moves a part of `class`: the object it holds (`is_holding ?g ?x`) is of
+/// that class, or lifted to a supertype of every part (a merge).
+fn moves_class(skill: &skill::Skill, class: &str) -> bool {
+    let held = skill
+        .precondition
+        .iter()
+        .chain(&skill.add)
+        .chain(&skill.delete)
+        .find(|a| a.predicate == "is_holding")
+        .and_then(|a| a.args.get(1));
+    held.and_then(|x| skill.parameters.iter().find(|p| &p.name == x))
+        .is_some_and(|p| p.lifted.is_some() || p.class == class)
+}
+
+/// The part classes of a cell (objects of no container class), sorted.
+fn part_classes(cell: &Cell) -> Vec<String> {
+    let mut classes: Vec<String> = cell
+        .config()
+        .objects
+        .iter()
+        .filter(|o| cell.container(&o.id).is_none())
+        .map(|o| o.class.clone())
+        .collect();
+    classes.sort();
+    classes.dedup();
+    classes
 }
 
 /// The role of a learned skill: its name's base (`pick`, `place_into_tray`).
@@ -626,7 +655,8 @@ fn plan_run(
 
 /// The smallest set of roles ([`diagnosed_roles`]) the teacher's library lacks whose skills
 /// (as another teacher learned them) make the problem solvable: each role alone first, then
-/// all together.
+/// all together; in the kitting set then the roles it has for other part classes only, each
+/// (`place[cube]`), then all together.
 fn diagnose_missing(
     taught: &[Taught],
     teacher: usize,
@@ -646,23 +676,65 @@ fn diagnose_missing(
         })
         .filter(|r| donors.contains_key(r))
         .collect();
-    let mut candidates: Vec<Vec<String>> = missing.iter().map(|r| vec![r.clone()]).collect();
+    // Each candidate: the needs it stands for and the donated skills.
+    let donated = |role: &str| -> Option<skill::Skill> {
+        let donor = *donors.get(role)?;
+        taught[donor]
+            .library
+            .skills
+            .iter()
+            .find(|s| role_of(s).as_deref() == Some(role))
+            .cloned()
+    };
+    let mut candidates: Vec<(Vec<String>, Vec<skill::Skill>)> = missing
+        .iter()
+        .map(|r| (vec![r.clone()], donated(r).into_iter().collect()))
+        .collect();
     if missing.len() > 1 {
-        candidates.push(missing.clone());
+        candidates.push((
+            missing.clone(),
+            missing.iter().filter_map(|r| donated(r)).collect(),
+        ));
     }
-    for roles in candidates {
+    // The kitting set: a role the library has for some part classes only, `place[cube]`,
+    // with the first other teacher's skill of that role for that class.
+    if StudySet::of(&config.cell) == StudySet::Kitting {
+        let mut gaps: Vec<(String, skill::Skill)> = Vec::new();
+        for role in diagnosed_roles(&config.cell) {
+            for class in part_classes(&config.cell) {
+                let covered =
+                    |s: &skill::Skill| role_of(s).as_ref() == Some(&role) && moves_class(s, &class);
+                if t.library.skills.iter().any(covered) {
+                    continue;
+                }
+                if let Some(s) = taught
+                    .iter()
+                    .flat_map(|o| &o.library.skills)
+                    .find(|s| covered(s))
+                {
+                    // Beside the library's own skill of that role, not merged into it (a
+                    // merge may prune it as a duplicate up to the class).
+                    let mut lent = s.clone();
+                    lent.name = format!("{}_lent_{}", s.name, gaps.len() + 1);
+                    gaps.push((format!("{role}[{class}]"), lent));
+                }
+            }
+        }
+        candidates.extend(
+            gaps.iter()
+                .map(|(need, s)| (vec![need.clone()], vec![s.clone()])),
+        );
+        if gaps.len() > 1 {
+            candidates.push(gaps.into_iter().unzip());
+        }
+    }
+    for (needs, skills) in candidates {
         let mut library = t.library.clone();
-        for role in &roles {
-            let Some(&donor) = donors.get(role) else {
-                continue;
-            };
-            if let Some(skill) = taught[donor]
-                .library
-                .skills
-                .iter()
-                .find(|s| role_of(s).as_ref() == Some(role))
-            {
-                library.add(skill.clone());
+        for skill in skills {
+            if skill.name.contains("_lent_") {
+                library.skills.push(skill);
+            } else {
+                library.add(skill);
             }
         }
         let domain = skill::domain::domain_from_library_with(
@@ -676,7 +748,7 @@ fn diagnose_missing(
         };
         if let Ok(solution) = solve(&domain, &problem, config.plan_time_limit) {
             if matches!(solution.status, Status::Solved(_)) {
-                return Ok(roles);
+                return Ok(needs);
             }
         }
     }

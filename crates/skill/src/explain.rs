@@ -87,6 +87,9 @@ pub fn kind_named(name: &str) -> Option<SkillKind> {
 pub struct SkillRole {
     pub kind: SkillKind,
     pub class: Option<String>,
+    /// The part class the skill must take, when the domain has the role for other classes
+    /// only (`place` learned for cylinders, needed for a cube): written `place[cube]`.
+    pub part: Option<String>,
 }
 
 impl SkillRole {
@@ -99,8 +102,18 @@ impl SkillRole {
         }
     }
 
-    /// What it does, after "no skill": `puts a held part into a tray`.
+    /// What to demonstrate: the name, and the part class if any (`place with a cube`).
+    pub fn label(&self) -> String {
+        match &self.part {
+            Some(part) => format!("{} with {} {part}", self.name(), article(part)),
+            None => self.name(),
+        }
+    }
+
+    /// What it does, after "no skill": `puts a held part into a tray` (the part class, if
+    /// any, for `noun`).
     pub fn does(&self, noun: &str) -> String {
+        let noun = self.part.as_deref().unwrap_or(noun);
         match (&self.class, self.kind) {
             (Some(class), SkillKind::PickFrom) => {
                 format!(
@@ -120,8 +133,20 @@ impl SkillRole {
 /// The role a skill name base stands for: `unstack`, `pick_from_tray` (class `tray`);
 /// `None` for a name no kind has.
 pub fn role_named(name: &str) -> Option<SkillRole> {
+    if let Some((role, part)) = name.strip_suffix(']').and_then(|n| n.split_once('[')) {
+        return role_named(role)
+            .filter(|r| r.part.is_none())
+            .map(|r| SkillRole {
+                part: Some(part.to_string()),
+                ..r
+            });
+    }
     if let Some(kind) = kind_named(name) {
-        return Some(SkillRole { kind, class: None });
+        return Some(SkillRole {
+            kind,
+            class: None,
+            part: None,
+        });
     }
     [SkillKind::PickFrom, SkillKind::PlaceInto]
         .into_iter()
@@ -130,6 +155,7 @@ pub fn role_named(name: &str) -> Option<SkillRole> {
             (!class.is_empty()).then(|| SkillRole {
                 kind,
                 class: Some(class.to_string()),
+                part: None,
             })
         })
 }
@@ -170,7 +196,12 @@ impl Need {
                 .unwrap_or(ORDER.len())
         };
         let mut roles = roles.to_vec();
-        roles.sort_by(|a, b| order(a).cmp(&order(b)).then_with(|| a.class.cmp(&b.class)));
+        roles.sort_by(|a, b| {
+            order(a)
+                .cmp(&order(b))
+                .then_with(|| a.class.cmp(&b.class))
+                .then_with(|| a.part.cmp(&b.part))
+        });
         roles.dedup();
         Need::Roles {
             roles,
@@ -235,7 +266,7 @@ impl fmt::Display for Need {
             }
             Need::Roles { roles, noun } => {
                 let does: Vec<String> = roles.iter().map(|r| r.does(noun)).collect();
-                let names: Vec<String> = roles.iter().map(SkillRole::name).collect();
+                let names: Vec<String> = roles.iter().map(SkillRole::label).collect();
                 let names = match names.as_slice() {
                     [] => String::new(),
                     [one] => one.clone(),
@@ -443,8 +474,17 @@ mod tests {
             role("pick_from_tray"),
             SkillRole {
                 kind: SkillKind::PickFrom,
-                class: Some("tray".into())
+                class: Some("tray".into()),
+                part: None,
             }
+        );
+        assert_eq!(
+            Need::roles(&[role("place[cube]")], "part").to_string(),
+            "no skill puts a held cube down on a spot: demonstrate place with a cube"
+        );
+        assert_eq!(
+            role("pick_from_tray[cylinder]").label(),
+            "pick_from_tray with a cylinder"
         );
         assert_eq!(role("place_into_bin").name(), "place_into_bin");
         assert_eq!(role("unstack").class, None);
@@ -464,6 +504,7 @@ mod tests {
                 .map(|k| SkillRole {
                     kind: *k,
                     class: None,
+                    part: None,
                 })
                 .collect();
             assert_eq!(
