@@ -38,27 +38,41 @@ fn without_timings(bytes: &[u8]) -> Value {
     report
 }
 
-/// The skill names of a library file.
-fn skill_names(skills_json: &Path) -> Vec<String> {
-    let library: Value =
-        serde_json::from_str(&std::fs::read_to_string(skills_json).expect("skills.json"))
-            .expect("skills.json parses");
-    library["skills"]
-        .as_array()
-        .expect("skills")
-        .iter()
-        .map(|s| s["name"].as_str().expect("name").to_string())
-        .collect()
+/// A domain's actions: name and the type of `?x`, the part every learned skill moves.
+fn actions_of(domain: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut lines = domain.lines();
+    while let Some(line) = lines.next() {
+        let Some(name) = line.trim().strip_prefix("(:action ") else {
+            continue;
+        };
+        let params = lines.next().unwrap_or_default();
+        // `:parameters (?g - gripper ?x ?y - cube)`: the type after ?x's group.
+        let after = params.split("?x").nth(1).unwrap_or_default();
+        let ty = after
+            .split(" - ")
+            .nth(1)
+            .and_then(|t| t.split([' ', ')']).next())
+            .unwrap_or_default();
+        out.push((name.trim().to_string(), ty.to_string()));
+    }
+    out
 }
 
-/// Whether a library has a skill of `role` (`pick`, `place_into_tray`): its name, or the name
-/// with a repeat's suffix (`place_into_tray_2`).
-fn has_role(names: &[String], role: &str) -> bool {
-    names.iter().any(|n| {
-        n == role
-            || n.strip_prefix(role)
+/// Whether a domain has a skill of `need`: `pick`, `place_into_tray` (its name, or with a
+/// repeat's suffix `_2`), or `place[cube]`: such a skill whose part is a cube or any part.
+fn has_role(actions: &[(String, String)], need: &str) -> bool {
+    let (role, class) = match need.strip_suffix(']').and_then(|n| n.split_once('[')) {
+        Some((role, class)) => (role, Some(class)),
+        None => (need, None),
+    };
+    actions.iter().any(|(name, ty)| {
+        let named = name == role
+            || name
+                .strip_prefix(role)
                 .and_then(|rest| rest.strip_prefix('_'))
-                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()));
+        named && class.is_none_or(|c| ty == c || ty == "part")
     })
 }
 
@@ -158,8 +172,13 @@ fn the_kitting_study_executes_every_plan_and_names_the_skills_to_demonstrate() {
 
     // Every run without a plan is told with skills to demonstrate: roles its teacher's library
     // lacks and another teacher's has, in the words of the phrase table.
-    let names: Vec<Vec<String>> = (1..=3)
-        .map(|t| skill_names(&dir.join(format!("teachers/{t}/skills.json"))))
+    let names: Vec<Vec<(String, String)>> = (1..=3)
+        .map(|t| {
+            actions_of(
+                &std::fs::read_to_string(dir.join(format!("teachers/{t}/domain.pddl")))
+                    .expect("domain"),
+            )
+        })
         .collect();
     let mut told = 0;
     for (i, t) in teachers.iter().enumerate() {
@@ -178,7 +197,8 @@ fn the_kitting_study_executes_every_plan_and_names_the_skills_to_demonstrate() {
                     names.iter().any(|n| has_role(n, kind)),
                     "no teacher has {kind}"
                 );
-                assert!(message.contains(kind), "{message}");
+                let role = kind.split('[').next().unwrap_or(kind);
+                assert!(message.contains(role), "{message}");
             }
             assert!(message.contains(": demonstrate "), "{message}");
             assert!(table.contains(message), "{table}");
