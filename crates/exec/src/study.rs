@@ -283,6 +283,17 @@ struct StudyProblem {
     seed_key: [u64; 2],
 }
 
+/// A problem before its PDDL: id, name, init and goal scene indices, teachers, seed key (the
+/// fields of [`StudyProblem`]).
+type ProblemSpec = (
+    String,
+    Option<String>,
+    usize,
+    usize,
+    Option<(u32, u32)>,
+    [u64; 2],
+);
+
 /// Planning result of one run.
 struct Planned {
     teacher: usize,
@@ -816,14 +827,7 @@ pub fn run_study(
     let phase_start = Instant::now();
     // (stem, arrangement, seed) of every scene, and the problems as scene indices.
     let mut wanted: Vec<(String, Arrangement, u64)> = Vec::new();
-    let mut pairs: Vec<(
-        String,
-        Option<String>,
-        usize,
-        usize,
-        Option<(u32, u32)>,
-        [u64; 2],
-    )> = Vec::new();
+    let mut pairs: Vec<ProblemSpec> = Vec::new();
     match set {
         StudySet::Paper => {
             for t in &taught {

@@ -661,3 +661,71 @@ fn problems_of_a_costed_domain_start_at_zero_and_minimise_the_cost() {
         );
     }
 }
+
+#[test]
+fn a_fixed_tray_stays_where_it_is_but_takes_parts_and_keeps_its_clear_atom() {
+    let v = semnet::Registry::containers().vocabulary();
+    let domain = domain_from_library(&Library::new(), &v, "cell").expect("domain");
+    let goal_predicates = ["is_occupying_spot".to_string(), "is_inside".to_string()];
+    let objects = [("c1", "cube"), ("t1", "tray")];
+    let mut init = scene(
+        &objects,
+        &[
+            ("is_occupying_spot", "c1", "spot_a"),
+            ("is_occupying_spot", "t1", "spot_b"),
+            ("is_clear_from_top", "c1", "c1"),
+            ("is_clear_from_top", "t1", "t1"),
+            ("is_container_empty", "t1", "t1"),
+        ],
+    );
+    init.fixed.insert("t1".to_string());
+    let goal = scene(
+        &objects,
+        &[
+            ("is_inside", "c1", "t1"),
+            ("is_occupying_spot", "t1", "spot_b"),
+        ],
+    );
+    let built = problem_from_scenes(
+        &init,
+        &goal,
+        &goal_predicates,
+        &domain,
+        &v,
+        "p",
+        ProblemOptions::default(),
+    )
+    .expect("a part goes into the fixed tray");
+    let text = |atoms: Vec<String>, atom: &str| atoms.iter().any(|a| a == atom);
+    let goal_atoms = built
+        .problem
+        .goal
+        .iter()
+        .map(std::string::ToString::to_string)
+        .collect();
+    let init_atoms = built
+        .problem
+        .init
+        .iter()
+        .map(std::string::ToString::to_string)
+        .collect();
+    assert!(
+        text(goal_atoms, "(is_inside c1 t1)"),
+        "{:?}",
+        built.problem.goal
+    );
+    assert!(
+        text(init_atoms, "(is_clear_from_top t1)"),
+        "{:?}",
+        built.problem.init
+    );
+    assert_eq!(built.notes, ["t1: fixed, never moved (parts go into it)"]);
+    // The tray itself still never moves.
+    let moved = scene(&objects, &[("is_occupying_spot", "t1", "spot_a")]);
+    let err = problem_from_snapshots(&init, &moved, &goal_predicates, &domain, &v, "p")
+        .expect_err("moves the tray");
+    assert!(
+        matches!(&err, Error::MovesFixed { object, .. } if object == "t1"),
+        "{err}"
+    );
+}
