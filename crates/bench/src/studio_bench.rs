@@ -307,24 +307,83 @@ fn move_physics_only(world: &mut sim::World, to: &Pose) {
     }
 }
 
-/// The four demonstrations of the paper, each timed from its stop request to its reply.
-fn stop_to_skill() -> Result<Vec<(&'static str, Duration, Duration)>, Error> {
+/// One stop, timed.
+struct Stop {
+    name: &'static str,
+    /// The stop request to its reply (the state JSON with the new skill), wall clock.
+    wall: Duration,
+    /// The same, thread CPU time (the handler runs on this thread; waits for the disk and for
+    /// the other processes of a loaded machine are not in it).
+    cpu: Duration,
+    /// The library's files written as the stop writes them (atomically, fsync'd), wall clock.
+    write: Duration,
+    /// The recording's lines at the stop.
+    lines: u64,
+    /// The whole recording read and learned again (what each stop did before), thread CPU.
+    relearn: Duration,
+}
+
+/// The settling the stop holds ([`exec::teach::SETTLE_BEFORE_STOP_S`] of simulated time):
+/// physics, camera and network over its frames, thread CPU time.
+fn settle_cost(config: &studio::StudioConfig) -> Result<Duration, Error> {
+    let cell = &config.cell;
+    let mut teleop = sim::Teleop::new(cell, 1, &cell.initial_arrangement(), 0.0).map_err(study)?;
+    let mut network = semnet::SemanticNetwork::new(&cell.header(), &config.network);
+    teleop.hold(0.5);
+    for frame in &teleop.take_frames() {
+        network.update(frame);
+    }
+    let t0 = thread_cpu_time()?;
+    teleop.hold(exec::teach::SETTLE_BEFORE_STOP_S);
+    for frame in &teleop.take_frames() {
+        network.update(frame);
+        let _ = sensing::frame_to_line(frame);
+    }
+    Ok(thread_cpu_time()? - t0)
+}
+
+/// The four demonstrations of the paper, each timed from its stop request to its reply; and
+/// the settling's cost.
+fn stop_to_skill() -> Result<(Vec<Stop>, Duration), Error> {
     let dir = tempfile::tempdir().map_err(|e| Error::io("a temporary folder", e))?;
     let config = studio_config(dir.path())?;
     let studio = studio::Studio::new(&config).map_err(study)?;
+    let scratch = tempfile::tempdir().map_err(|e| Error::io("a temporary folder", e))?;
+    let copy = studio::files::Workspace::open(scratch.path()).map_err(study)?;
     let mut t = Teacher::new(&studio)?;
     let spot_a = [0.45, -0.15, 0.0];
     let mut out = Vec::new();
     let mut timed = |t: &mut Teacher<'_>, name: &'static str| -> Result<(), Error> {
+        let c0 = thread_cpu_time()?;
         let wall = t.stop(name)?;
-        // The learning alone (as the stop runs it): the recording read and learned again.
+        let cpu = thread_cpu_time()? - c0;
+        let lines = t.lines();
+        // The same three files written again the same way, into another folder.
+        let files: Vec<(PathBuf, Vec<u8>)> = ["domain.pddl", "skills.drl", "skills.json"]
+            .iter()
+            .map(|f| {
+                let body = studio.handle("GET", &format!("/files/{f}"), b"").body;
+                (PathBuf::from(f), body)
+            })
+            .collect();
+        let t0 = Instant::now();
+        copy.write_library(&files).map_err(study)?;
+        let write = t0.elapsed();
+        // The old way, for comparison: the recording read and learned again from its start.
         let text = studio.handle("GET", "/files/teach.jsonl", b"").body;
         let options = exec::teach::TeachOptions::new("teach.jsonl");
         let t0 = thread_cpu_time()?;
         let (demos, vocabulary, _) =
             exec::teach::learn_recording("teach.jsonl", &text, &options.network).map_err(study)?;
         exec::teach::learn_library(&demos, &vocabulary, &options).map_err(study)?;
-        out.push((name, wall, thread_cpu_time()? - t0));
+        out.push(Stop {
+            name,
+            wall,
+            cpu,
+            write,
+            lines,
+            relearn: thread_cpu_time()? - t0,
+        });
         Ok(())
     };
     t.act("park", json!({}))?;
@@ -343,7 +402,7 @@ fn stop_to_skill() -> Result<Vec<(&'static str, Duration, Duration)>, Error> {
     t.act("start", json!({}))?;
     t.grasp("cube_yellow", true)?;
     timed(&mut t, "unstack")?;
-    Ok(out)
+    Ok((out, settle_cost(&config)?))
 }
 
 /// `chromium` on PATH (Debian's package), or the given binary.
@@ -500,33 +559,64 @@ pub fn run(options: &StudioBenchOptions, out: &mut dyn Write) -> Result<(), Erro
         1e3 / pushed_ms.max(1e-9)
     );
 
-    let stops = stop_to_skill()?;
+    let (stops, settle) = stop_to_skill()?;
     say!(
         out,
-        "{:<10} {:>18} {:>16}",
-        "stop →",
-        "skill on screen ms",
-        "of which learn"
+        "stop → skill: the stop request to its reply with the skill (wall clock), which holds {} s of simulated settling ({:.1} ms thread CPU: physics, camera, network) and writes the library (3 files and the manifest, fsync'd: timed alone, wall clock); the whole recording learned again (what each stop did before) for comparison",
+        exec::teach::SETTLE_BEFORE_STOP_S,
+        ms(settle)
     );
-    for (name, wall, learn) in &stops {
-        say!(out, "{:<10} {:>18.1} {:>16.1}", name, ms(*wall), ms(*learn));
-    }
-    let worst = stops.iter().map(|s| s.1).max().unwrap_or_default();
     say!(
         out,
-        "stop → skill: at most {:.1} ms wall clock (target ≤ 50; the stop also holds 1 s of simulated settling)",
-        ms(worst)
+        "{:<10} {:>7} {:>12} {:>8} {:>14} {:>16} {:>12}",
+        "stop",
+        "lines",
+        "→ skill ms",
+        "CPU ms",
+        "of it write ms",
+        "relearn all ms",
+        "relearn÷stop"
+    );
+    for s in &stops {
+        say!(
+            out,
+            "{:<10} {:>7} {:>12.1} {:>8.1} {:>14.1} {:>16.1} {:>12.1}",
+            s.name,
+            s.lines,
+            ms(s.wall),
+            ms(s.cpu),
+            ms(s.write),
+            ms(s.relearn),
+            ms(s.relearn) / ms(s.cpu).max(1e-9)
+        );
+    }
+    let worst = stops.iter().map(|s| s.wall).max().unwrap_or_default();
+    say!(
+        out,
+        "stop → skill: at most {:.1} ms wall clock, {:.1} ms thread CPU (target ≤ 50)",
+        ms(worst),
+        ms(stops.iter().map(|s| s.cpu).max().unwrap_or_default())
     );
 
     let report = render_rate(&chromium, options.render_seconds)?;
+    let number = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
     say!(
         out,
-        "page render rate: {:.1} fps ({} redraws of the {}×{} cell view in {:.2} s, headless Chromium, target 60)",
-        report["fps"].as_f64().unwrap_or(f64::NAN),
+        "page render rate: {:.1} fps ({} animation frames that each moved the gripper and completed a redraw of the {}×{} cell view, in {:.2} s, headless Chromium, target 60)",
+        number("fps"),
         report["frames"],
         report["width"],
         report["height"],
-        report["seconds"].as_f64().unwrap_or(f64::NAN)
+        number("seconds")
+    );
+    say!(
+        out,
+        "the browser's ceiling here: {:.1} animation frames/s with nothing drawn; one redraw {:.2} ms (cached table, spots and reach: {:.2} ms, rebuilt every time: {:.2} ms, × {:.1})",
+        number("ceiling_fps"),
+        number("draw_ms"),
+        number("draw_cached_ms"),
+        number("draw_uncached_ms"),
+        number("draw_uncached_ms") / number("draw_cached_ms").max(1e-9)
     );
     Ok(())
 }

@@ -15,5 +15,5 @@ pub mod run;
 pub mod study;
 pub mod teach;
 
-pub use run::{execute_plan, Execution, Outcome, RunOptions};
+pub use run::{execute_plan, execute_plan_observed, Execution, Outcome, RunEvent, RunOptions};
 pub use study::{run_study, StudyConfig, StudyOutput};

@@ -191,11 +191,13 @@ fn perceive(
     robot: &mut SimRobot,
     network: &mut SemanticNetwork,
     kept: &mut Option<Vec<sensing::Frame>>,
+    observe: &mut dyn FnMut(RunEvent<'_>),
 ) {
     let frames = robot.take_frames();
     for frame in &frames {
         network.update(frame);
     }
+    observe(RunEvent::Perceived(&frames));
     if let Some(kept) = kept {
         kept.extend(frames);
     }
@@ -249,6 +251,16 @@ fn side_effects(
     changes
 }
 
+/// A run as it happens, told to the observer of [`execute_plan_observed`] (the studio streams
+/// a run to its page so).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RunEvent<'a> {
+    /// The camera frames perceived since the last event, in order.
+    Perceived(&'a [sensing::Frame]),
+    /// The 1-based step whose effects were just observed (its check passed).
+    Checked(usize),
+}
+
 /// Runs `plan` in `cell` from `initial`, checking every step's effects and then `goal`
 /// (`(pred a b)` atoms in PDDL names) against the re-perceived network.
 ///
@@ -263,6 +275,31 @@ pub fn execute_plan(
     goal: &[String],
     options: &RunOptions,
 ) -> Result<Execution, Error> {
+    execute_plan_observed(
+        cell,
+        initial,
+        seed,
+        library,
+        plan,
+        goal,
+        options,
+        &mut |_| {},
+    )
+}
+
+/// [`execute_plan`], telling `observe` what the camera perceived and which step passed its
+/// check as it happens (the run itself is the same).
+#[allow(clippy::too_many_arguments)]
+pub fn execute_plan_observed(
+    cell: &Cell,
+    initial: &Arrangement,
+    seed: u64,
+    library: &Library,
+    plan: &Plan,
+    goal: &[String],
+    options: &RunOptions,
+    observe: &mut dyn FnMut(RunEvent<'_>),
+) -> Result<Execution, Error> {
     let programs = skill_programs(library)?;
     let mut robot = SimRobot::with_arrangement(cell, initial, seed)?;
     let mut network = SemanticNetwork::new(robot.header(), &options.network);
@@ -276,7 +313,7 @@ pub fn execute_plan(
             .map_err(|error| Error::SimulatorWait { seconds, error })
     };
     wait(&mut robot, options.idle_s)?;
-    perceive(&mut robot, &mut network, &mut kept);
+    perceive(&mut robot, &mut network, &mut kept, observe);
 
     let mut calls: Vec<TaskCall> = Vec::with_capacity(plan.steps.len());
     let mut outcome = Outcome::Reached;
@@ -346,7 +383,7 @@ pub fn execute_plan(
             Err(robotcode::Error::Controller { error, .. }) => {
                 // Let the world settle so the final snapshot shows where things ended up.
                 wait(&mut robot, options.settle_s)?;
-                perceive(&mut robot, &mut network, &mut kept);
+                perceive(&mut robot, &mut network, &mut kept, observe);
                 let after = observed_atoms(&network.snapshot(), &vocabulary);
                 outcome = failure(
                     Some(number),
@@ -366,7 +403,7 @@ pub fn execute_plan(
             }
         }
         wait(&mut robot, options.settle_s)?;
-        perceive(&mut robot, &mut network, &mut kept);
+        perceive(&mut robot, &mut network, &mut kept, observe);
 
         let observed = observed_atoms(&network.snapshot(), &vocabulary);
         let changes = side_effects(&before, &observed, &add, &delete);
@@ -419,6 +456,7 @@ pub fn execute_plan(
             );
             break;
         }
+        observe(RunEvent::Checked(number));
     }
     let final_snapshot = network.snapshot();
     if outcome == Outcome::Reached {

@@ -3,21 +3,24 @@
 //! skills learned at each stop by the same reader, learner and library as `semskill learn`.
 //!
 //! The session writes through `impl Write` (flushed after every frame: nothing recorded is lost
-//! when the page or the server goes away) and keeps the recording's text, so that learning reads
-//! exactly the bytes on disk: the library it shows is byte-identical to what `semskill learn`
-//! writes from that recording.
+//! when the page or the server goes away) and reads every line it writes back through the
+//! recording reader into one live [`skill::FrameLearner`], so that learning sees exactly the
+//! bytes on disk: the library it shows is byte-identical to what `semskill learn` writes from
+//! that recording. At a stop only the new demonstration is lifted (each demonstration's skill
+//! is learned once and kept): the network and the segmenter have run frame by frame already.
 
 use crate::error::Error;
 use geom::nalgebra::{Translation3, UnitQuaternion, Vector3};
 use geom::Pose;
 use robotcode::{RobotConfig, Target};
-use semnet::{NetworkConfig, SemanticNetwork, Snapshot, Vocabulary};
+use semnet::{NetworkConfig, Snapshot, Vocabulary};
 use sensing::{Event, RecordingReader};
 use serde::Serialize;
 use sim::{Arrangement, Cell, Teleop};
-use skill::{Added, Demonstration, Library, SegmentOptions};
-use std::collections::BTreeSet;
-use std::io::Write;
+use skill::{Added, Demonstration, FrameLearner, Library, SegmentOptions, Skill};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::io::{BufReader, Read, Write};
+use std::sync::{Arc, Mutex, PoisonError};
 
 /// How a session learns and where it records.
 #[derive(Debug, Clone)]
@@ -135,7 +138,8 @@ pub struct TeachSession<W: Write> {
     text: Vec<u8>,
     lines: usize,
     in_skill: bool,
-    live: SemanticNetwork,
+    /// The recording reader and the learner, fed each line as it is written.
+    live: LiveLearner,
     /// First lines of the demonstrations whose skills the teacher deleted.
     deleted: BTreeSet<usize>,
     /// First lines of the kept skills, oldest first (for undo).
@@ -152,11 +156,137 @@ impl<W: Write> std::fmt::Debug for TeachSession<W> {
     }
 }
 
+/// Bytes appended by the session and read once by the live recording reader.
+#[derive(Debug, Clone, Default)]
+struct Pending(Arc<Mutex<VecDeque<u8>>>);
+
+impl Pending {
+    fn push(&self, bytes: &[u8]) {
+        self.0
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .extend(bytes);
+    }
+}
+
+impl Read for Pending {
+    fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+        let mut queue = self.0.lock().unwrap_or_else(PoisonError::into_inner);
+        let n = queue.len().min(out.len());
+        for (slot, byte) in out.iter_mut().zip(queue.drain(..n)) {
+            *slot = byte;
+        }
+        Ok(n)
+    }
+}
+
+/// The recording as `semskill learn` reads it, one line at a time as the session writes it:
+/// the reader's checks and line numbers, the learner's network and segmenter, and the skill of
+/// each demonstration learned once (by its first line).
+struct LiveLearner {
+    pending: Pending,
+    reader: RecordingReader<BufReader<Pending>>,
+    learner: FrameLearner,
+    skills: BTreeMap<usize, Skill>,
+    /// The first error the reader or the learner gave: every later learning reports it, as
+    /// `semskill learn` would over the same bytes.
+    broken: Option<String>,
+}
+
+impl LiveLearner {
+    /// A reader that has read `header_line` (and nothing after it).
+    fn open(name: &str, header_line: &[u8], network: &NetworkConfig) -> Result<LiveLearner, Error> {
+        let pending = Pending::default();
+        pending.push(header_line);
+        let reader = RecordingReader::from_reader(name, BufReader::new(pending.clone()))
+            .map_err(Error::Recording)?;
+        let options = SegmentOptions {
+            split_non_atomic: true,
+        };
+        let learner = FrameLearner::new(name, reader.header(), network, options);
+        Ok(LiveLearner {
+            pending,
+            reader,
+            learner,
+            skills: BTreeMap::new(),
+            broken: None,
+        })
+    }
+
+    /// Feeds `bytes` (complete lines) and reads `frames` frames from them (never more: the
+    /// reader must not meet the end of what was written so far).
+    fn feed(&mut self, bytes: &[u8], frames: usize) {
+        self.pending.push(bytes);
+        for _ in 0..frames {
+            if self.broken.is_some() {
+                break;
+            }
+            match self.reader.next() {
+                Some(Ok(located)) => {
+                    if let Err(e) = self.learner.push(located.line, &located.frame) {
+                        self.broken = Some(Error::from(e).to_string());
+                    }
+                }
+                Some(Err(e)) => self.broken = Some(e.to_string()),
+                None => {
+                    self.broken = Some("internal: the live reader ended early".to_string());
+                }
+            }
+        }
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        match &self.broken {
+            Some(message) => Err(Error::Teach(message.clone())),
+            None => Ok(()),
+        }
+    }
+
+    /// The demonstrations not deleted and their skills, each learned once.
+    fn kept(
+        &mut self,
+        deleted: &BTreeSet<usize>,
+    ) -> Result<(Vec<Demonstration>, Vec<Skill>, Vocabulary), Error> {
+        self.check()?;
+        let vocabulary = self.learner.vocabulary();
+        let mut demos = Vec::new();
+        let mut skills = Vec::new();
+        for demo in self.learner.demonstrations() {
+            let line = demo.source.first_line;
+            if deleted.contains(&line) {
+                continue;
+            }
+            let skill = match self.skills.get(&line) {
+                Some(skill) => skill.clone(),
+                None => {
+                    let skill = skill::learn_skill(demo, &vocabulary)?;
+                    self.skills.insert(line, skill.clone());
+                    skill
+                }
+            };
+            demos.push(demo.clone());
+            skills.push(skill);
+        }
+        Ok((demos, skills, vocabulary))
+    }
+}
+
+/// Complete non-blank lines of `text` (the header's included).
+fn content_lines(text: &[u8]) -> usize {
+    text.split(|&b| b == b'\n')
+        .filter(|l| !l.iter().all(|b| matches!(b, b' ' | b'\t' | b'\r')))
+        .count()
+}
+
 /// A gap of simulated time between a continued recording's last frame and the new ones (the
 /// teacher came back).
 const CONTINUE_GAP_S: f64 = 1.0;
-/// Holds that let the scene settle in view before the stop frame, as the virtual teachers do.
-const SETTLE_BEFORE_STOP_S: f64 = 1.0;
+/// Simulated time the scene settles in view before the stop frame, as the virtual teachers
+/// hold it: a cube just released falls and comes to rest, the network's filter (8 frames) and
+/// dwell (0.1 s) catch up, so the stop frame's network (G_{k+λ}) shows the settled result. The
+/// simulator only advances when asked, so without it a stop pressed right after a release
+/// would see the cube in mid-air. It costs the computing of these frames, not their time.
+pub const SETTLE_BEFORE_STOP_S: f64 = 1.0;
 const SETTLE_AFTER_GRIPPER_S: f64 = 0.4;
 
 fn refused(message: impl Into<String>) -> Error {
@@ -178,14 +308,15 @@ impl<W: Write> TeachSession<W> {
         let mut lines = 1;
         let mut in_skill = false;
         let mut offset = 0.0;
-        let mut live = SemanticNetwork::new(&header, &options.network);
-        if existing.is_empty() {
+        let live = if existing.is_empty() {
             let line = sensing::writer::header_to_line(&header);
             text = format!("{line}\n").into_bytes();
             out.write_all(&text)
                 .and_then(|()| out.flush())
                 .map_err(|e| io_error(&options.recording, &e))?;
+            LiveLearner::open(&options.recording, &text, &options.network)?
         } else {
+            // The whole file is checked first, so that a bad one is refused at open.
             let mut reader = RecordingReader::from_reader(&options.recording, existing)
                 .map_err(Error::Recording)?;
             if reader.header() != &header {
@@ -196,10 +327,11 @@ impl<W: Write> TeachSession<W> {
                 )));
             }
             let mut last = None;
+            let mut frames = 0;
             for item in reader.by_ref() {
                 let located = item.map_err(Error::Recording)?;
-                live.update(&located.frame);
                 lines = located.line;
+                frames += 1;
                 last = Some(located.frame);
             }
             in_skill = reader.unterminated_skill().is_some();
@@ -210,7 +342,18 @@ impl<W: Write> TeachSession<W> {
                     .map_err(|e| io_error(&options.recording, &e))?;
             }
             offset = last.map_or(0.0, |f| f.t + CONTINUE_GAP_S);
-        }
+            // The header line, then the frames through the live reader and learner.
+            let header_end = text
+                .iter()
+                .position(|&b| b == b'\n')
+                .map_or(text.len(), |i| i + 1);
+            let mut live =
+                LiveLearner::open(&options.recording, &text[..header_end], &options.network)?;
+            debug_assert_eq!(content_lines(&text[header_end..]), frames);
+            live.feed(&text[header_end..], frames);
+            live.check()?;
+            live
+        };
         let teleop = Teleop::new(cell, options.seed, &cell.initial_arrangement(), offset)
             .map_err(Error::Sim)?;
         let deleted = options.deleted.iter().copied().collect();
@@ -254,7 +397,7 @@ impl<W: Write> TeachSession<W> {
 
     /// The live semantic network (what the network believes now).
     pub fn snapshot(&self) -> Snapshot {
-        self.live.snapshot()
+        self.live.learner.network().snapshot()
     }
 
     /// Jogs the gripper by (dx, dy, dz) metres in the world and turns it by `dyaw` radians
@@ -443,7 +586,7 @@ impl<W: Write> TeachSession<W> {
         let tcp = world.world_from_tcp();
         let (gripper_p, gripper_q) = geom::pq_from_pose(&tcp);
         let x = tcp.rotation * Vector3::x();
-        let snapshot: Snapshot = self.live.snapshot();
+        let snapshot: Snapshot = self.snapshot();
         let mut triplets: Vec<String> = snapshot.triplets.iter().map(triplet_text).collect();
         triplets.sort();
         TeachState {
@@ -492,27 +635,25 @@ impl<W: Write> TeachSession<W> {
         for frame in &frames {
             chunk.push_str(&sensing::writer::frame_to_line(frame));
             chunk.push('\n');
-            self.live.update(frame);
         }
         self.out
             .write_all(chunk.as_bytes())
             .and_then(|()| self.out.flush())
             .map_err(|e| io_error(&self.options.recording, &e))?;
         self.text.extend_from_slice(chunk.as_bytes());
+        // What was written, read back as `semskill learn` reads it.
+        self.live.feed(chunk.as_bytes(), frames.len());
         self.lines += frames.len();
         Ok(())
     }
 
-    /// Learns the library from the recording's bytes, as `semskill learn` does, without the
-    /// skills the teacher deleted.
+    /// The library of the recording's demonstrations so far, as `semskill learn` makes it,
+    /// without the skills the teacher deleted: the demonstrations are the live learner's, each
+    /// one's skill lifted once.
     fn relearn(&mut self) -> Result<(), Error> {
-        let (demos, vocabulary, warnings) =
-            learn_recording(&self.options.recording, &self.text, &self.options.network)?;
-        let demos: Vec<Demonstration> = demos
-            .into_iter()
-            .filter(|d| !self.deleted.contains(&d.source.first_line))
-            .collect();
-        let (learned, kept) = learn_library(&demos, &vocabulary, &self.options)?;
+        let (demos, skills, vocabulary) = self.live.kept(&self.deleted)?;
+        let warnings = self.live.learner.warnings();
+        let (learned, kept) = library_of_skills(&demos, skills, &vocabulary, &self.options)?;
         self.kept = kept;
         self.learned = Learned {
             warnings,
@@ -573,8 +714,23 @@ pub fn learn_library(
     vocabulary: &Vocabulary,
     options: &TeachOptions,
 ) -> Result<(Learned, Vec<(usize, String)>), Error> {
+    let skills = demos
+        .iter()
+        .map(|demo| skill::learn_skill(demo, vocabulary))
+        .collect::<Result<Vec<_>, _>>()?;
+    library_of_skills(demos, skills, vocabulary, options)
+}
+
+/// [`learn_library`] over the skills already learned from `demos` (one each, in order, by
+/// `skill::learn_skill`): the library is built as `Library::add_demonstrations` builds it.
+fn library_of_skills(
+    demos: &[Demonstration],
+    skills: Vec<Skill>,
+    vocabulary: &Vocabulary,
+    options: &TeachOptions,
+) -> Result<(Learned, Vec<(usize, String)>), Error> {
     let mut library = Library::new();
-    let added = library.add_demonstrations(demos, vocabulary)?;
+    let added: Vec<Added> = skills.into_iter().map(|s| library.add(s)).collect();
     let mut kept = Vec::new();
     let mut pruned = Vec::new();
     for (demo, added) in demos.iter().zip(added) {

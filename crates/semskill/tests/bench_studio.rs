@@ -1,6 +1,7 @@
 //! End-to-end test of `semskill bench studio --quick` through the binary: the report's lines
-//! (frame loop split, stop to skill for the four demonstrations, the page's render rate in
-//! headless Chromium), never their timings.
+//! (frame loop split, stop to skill for the four demonstrations with the library's write and
+//! the old whole-recording learning beside it, the page's render rate in headless Chromium with
+//! the browser's own ceiling and the draw timed alone), never their timings.
 
 mod common;
 
@@ -27,8 +28,13 @@ fn bench_studio_quick_reports_every_figure() {
         "network update",
         "state JSON (GET /api/state): ",
         "frame loop rate: ",
+        "stop → skill: the stop request to its reply",
+        "of it write ms",
+        "relearn all ms",
         "stop → skill: at most ",
         "page render rate: ",
+        "the browser's ceiling here: ",
+        "cached table, spots and reach: ",
     ] {
         assert!(text.contains(line), "no `{line}` in:\n{text}");
     }

@@ -1,7 +1,8 @@
 //! End-to-end tests of `semskill studio` through the real binary: every endpoint over HTTP
 //! (refused paths, bad uploads, two clients at once, garbage on the socket), and a real
 //! headless Chromium, driven over W3C WebDriver, teaching a pick, a place, a stack and an
-//! unstack with the page's own keys and clicks.
+//! unstack with the page's own keys and clicks, then a goal planned and its run streamed; and
+//! the library learned stop by stop (with an undo and a delete) against the whole recording's.
 
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
@@ -476,6 +477,12 @@ fn set_a_goal_by_dragging_plan_and_run(browser: &Browser, dir: &Path) {
         "no plan for the dragged goal",
     );
     browser.click("#task-run");
+    // Streamed as it runs: the first step green while the last is not yet checked.
+    wait_for(
+        browser,
+        "const c = [...document.querySelectorAll('#task-steps li')].map((li) => li.className); return c.length >= 2 && c[0] === 'ok' && c[c.length - 1] !== 'ok' && window.studioTask.busy;",
+        "the run was not streamed: never a step green while a later one was not yet checked",
+    );
     wait_for(
         browser,
         "const t = window.studioTask; return !t.busy && !!t.ran && t.ran.checks !== undefined;",
@@ -670,4 +677,162 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         .filter_map(|s| s["name"].as_str())
         .collect();
     assert_eq!(names, ["pick", "stack", "unstack"], "{state}");
+}
+
+/// A teacher over HTTP, each move one jog to the target (the teach page's requests).
+struct HttpTeacher {
+    addr: SocketAddr,
+    state: Value,
+}
+
+impl HttpTeacher {
+    fn act(&mut self, action: &str, body: &Value) -> Value {
+        let (status, reply) = post(self.addr, action, body);
+        assert_eq!(status, 200, "{action}: {reply}");
+        self.state = reply.clone();
+        reply
+    }
+
+    fn point(v: &Value) -> [f64; 3] {
+        [0, 1, 2].map(|i| v[i].as_f64().expect("a number"))
+    }
+
+    fn object(&self, id: &str) -> [f64; 3] {
+        let objects = self.state["teach"]["objects"].as_array().expect("objects");
+        let o = objects.iter().find(|o| o["id"] == id).expect("the object");
+        HttpTeacher::point(&o["p"])
+    }
+
+    fn go(&mut self, to: [f64; 3]) {
+        let p = HttpTeacher::point(&self.state["teach"]["gripper_p"]);
+        self.act(
+            "jog",
+            &json!({ "dx": to[0] - p[0], "dy": to[1] - p[1], "dz": to[2] - p[2] }),
+        );
+    }
+
+    /// Grasps `cube` from above, with waypoints when inside a skill.
+    fn grasp(&mut self, cube: &str, waypoints: bool) {
+        let c = self.object(cube);
+        let wp = |t: &mut HttpTeacher| {
+            if waypoints {
+                t.act("waypoint", &json!({}));
+            }
+        };
+        self.go([c[0], c[1], c[2] + 0.1]);
+        wp(self);
+        self.go([c[0], c[1], c[2] - 0.003]);
+        self.act("gripper", &json!({}));
+        wp(self);
+        self.go([c[0], c[1], c[2] + 0.1]);
+        wp(self);
+    }
+
+    /// Releases the held `cube` with its bottom 3 mm above `surface`, with waypoints.
+    fn release(&mut self, cube: &str, surface: [f64; 3]) {
+        let g = HttpTeacher::point(&self.state["teach"]["gripper_p"]);
+        let hang = self.object(cube)[2] - g[2];
+        let low = surface[2] + 0.028 - hang;
+        self.go([surface[0], surface[1], low + 0.1]);
+        self.act("waypoint", &json!({}));
+        self.go([surface[0], surface[1], low]);
+        self.act("gripper", &json!({}));
+        self.act("waypoint", &json!({}));
+        self.go([surface[0], surface[1], low + 0.1]);
+        self.act("waypoint", &json!({}));
+    }
+
+    fn stop(&mut self, expected: &str) {
+        self.act("park", &json!({}));
+        let reply = self.act("stop", &json!({}));
+        assert_eq!(reply["message"], format!("learned `{expected}`"), "{reply}");
+    }
+}
+
+const LIBRARY: [&str; 3] = ["domain.pddl", "skills.drl", "skills.json"];
+
+/// The library files in `dir`, or None for each one absent.
+fn library_in(dir: &Path) -> Vec<Option<Vec<u8>>> {
+    LIBRARY
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).ok())
+        .collect()
+}
+
+/// A studio started afresh on a copy of the folder (the recording and the deleted list, read
+/// from their first line) writes the same library as the one that learned stop by stop.
+fn assert_fresh_studio_agrees(dir: &Path, step: &str) {
+    let copy = tempfile::tempdir().unwrap();
+    for file in ["teach.jsonl", ".semskill-studio-deleted.json"] {
+        if dir.join(file).exists() {
+            std::fs::copy(dir.join(file), copy.path().join(file)).unwrap();
+        }
+    }
+    let (_fresh, addr) = serve(copy.path(), &[]);
+    assert_eq!(http(addr, "GET", "/api/state", b"").0, 200);
+    assert_eq!(
+        library_in(copy.path()),
+        library_in(dir),
+        "{step}: the library learned at each stop differs from the whole recording's"
+    );
+}
+
+/// `semskill learn` over the recording writes the studio's library byte for byte.
+fn assert_learn_agrees(dir: &Path, step: &str) {
+    let out = format!("learned-{step}");
+    let learned = common::semskill(dir, &["learn", "teach.jsonl", "-o", &out]);
+    assert!(learned.status.success(), "{}", common::stderr(&learned));
+    assert_eq!(
+        library_in(&dir.join(&out)),
+        library_in(dir),
+        "{step}: the studio's library differs from semskill learn's"
+    );
+}
+
+#[test]
+fn skills_learned_stop_by_stop_with_an_undo_and_a_delete_are_the_whole_recordings() {
+    let root = tempfile::tempdir().unwrap();
+    let dir = root.path().join("ws");
+    let (_server, addr) = serve(&dir, &[]);
+    let (_, state) = http(addr, "GET", "/api/state", b"");
+    let mut t = HttpTeacher {
+        addr,
+        state: json_of(&state),
+    };
+    t.act("park", &json!({}));
+    t.act("start", &json!({}));
+    t.grasp("cube_yellow", true);
+    t.stop("pick");
+    assert_learn_agrees(&dir, "pick");
+    t.act("start", &json!({}));
+    t.release("cube_yellow", [0.45, -0.15, 0.0]);
+    t.stop("place");
+    assert_learn_agrees(&dir, "place");
+    assert_fresh_studio_agrees(&dir, "place");
+
+    let reply = t.act("undo", &json!({}));
+    assert_eq!(reply["message"], "deleted `place`", "{reply}");
+    assert_fresh_studio_agrees(&dir, "undo");
+    t.grasp("cube_yellow", false);
+    t.act("park", &json!({}));
+    t.act("start", &json!({}));
+    let red = t.object("cube_red");
+    t.release("cube_yellow", [red[0], red[1], red[2] + 0.025]);
+    t.stop("stack");
+    assert_fresh_studio_agrees(&dir, "stack");
+
+    let reply = t.act("delete", &json!({ "name": "pick" }));
+    assert_eq!(reply["message"], "deleted `pick`", "{reply}");
+    assert_fresh_studio_agrees(&dir, "delete");
+    t.act("start", &json!({}));
+    t.grasp("cube_yellow", true);
+    t.stop("unstack");
+    assert_fresh_studio_agrees(&dir, "unstack");
+    let names: Vec<String> = t.state["learned"]["skills"]
+        .as_array()
+        .expect("skills")
+        .iter()
+        .filter_map(|s| s["name"].as_str().map(String::from))
+        .collect();
+    assert_eq!(names, ["stack", "unstack"], "{}", t.state["learned"]);
 }

@@ -312,3 +312,103 @@ fn a_configuration_the_target_cannot_express_is_refused_before_serving() {
     );
     assert!(!dir.path().join("ws").exists(), "nothing written");
 }
+
+/// `POST /api/task/start` runs the plan in the server's background and `GET
+/// /api/task/progress` streams it: the steps' checks turn `ok` one by one while later ones are
+/// still running or not run, camera frames arrive before the run ends, a second start is
+/// refused while it runs, and at the end the reply is `/api/task/run`'s for the same request.
+#[test]
+fn a_run_is_streamed_step_by_step_and_ends_as_the_synchronous_run() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        common::root().join("examples/paper-cell/demonstrations.jsonl"),
+        dir.path().join("teach.jsonl"),
+    )
+    .unwrap();
+    let (_server, addr) = serve(dir.path());
+    let (_, initial) = http(addr, "GET", "/api/task/initial", b"");
+    let init = initial["placements"].clone();
+    let placed = init.as_array().unwrap();
+    // Two steps at least: the first object onto the second, the third onto the first.
+    let (a, b, c) = (
+        &placed[0]["object"],
+        &placed[1]["object"],
+        &placed[2]["object"],
+    );
+    let goal = json!([{ "object": a, "on": b }, { "object": b, "on": placed[1]["on"] }, { "object": c, "on": a }]);
+    let request = json!({ "init": init, "goal": goal });
+
+    let (status, started) = post(addr, "/api/task/start", &request);
+    assert_eq!(status, 202, "{started}");
+    let steps = started["steps"].as_array().unwrap().len();
+    assert!(steps >= 2, "{started}");
+    let (status, refused) = post(addr, "/api/task/start", &request);
+    assert_eq!(status, 409, "{refused}");
+
+    let mut frames = Vec::new();
+    let mut intermediate = None;
+    let mut frames_while_running = false;
+    let last = loop {
+        let (status, p) = http(
+            addr,
+            "GET",
+            &format!("/api/task/progress?since={}", frames.len()),
+            b"",
+        );
+        assert_eq!(status, 200, "{p}");
+        assert_eq!(p["id"], started["id"], "{p}");
+        let new = p["frames"].as_array().unwrap();
+        frames.extend(new.iter().cloned());
+        assert_eq!(p["next"].as_u64().unwrap() as usize, frames.len());
+        if p["running"] == true {
+            frames_while_running |= !frames.is_empty();
+            let checks: Vec<String> = p["checks"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_str().unwrap().to_string())
+                .collect();
+            if checks[0] == "ok" && checks[steps - 1] != "ok" {
+                intermediate = Some(checks);
+            }
+        } else {
+            break p;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let intermediate = intermediate.expect("a state with the first step checked and the last not");
+    assert!(
+        intermediate.iter().any(|c| c == "running"),
+        "{intermediate:?}"
+    );
+    assert!(frames_while_running, "frames arrive while the run runs");
+    assert!(last["error"].is_null(), "{last}");
+    let reply = &last["reply"];
+    assert!(
+        reply["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c == "ok"),
+        "{reply}"
+    );
+    assert_eq!(last["checks"], reply["checks"]);
+
+    let (status, ran) = post(addr, "/api/task/run", &request);
+    assert_eq!(status, 200, "{ran}");
+    assert_eq!(&ran, reply, "the streamed run is the synchronous run");
+    let streamed_t: Vec<&Value> = frames.iter().map(|f| &f["t"]).collect();
+    let replay_t: Vec<&Value> = ran["replay"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| &f["t"])
+        .collect();
+    assert_eq!(
+        streamed_t[..],
+        replay_t[..streamed_t.len()],
+        "the streamed frames are the replay's"
+    );
+    let (status, bad) = http(addr, "GET", "/api/task/progress?since=x", b"");
+    assert_eq!(status, 400, "{bad}");
+}

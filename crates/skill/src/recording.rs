@@ -20,18 +20,23 @@ pub struct LearnedFrames {
 impl LearnedFrames {
     /// What the user should be told: a recording that ends inside a skill.
     pub fn warnings(&self) -> Vec<String> {
-        self.unfinished
-            .iter()
-            .map(|unfinished| {
-                format!(
-                    "{}:{}: event: the recording ends inside the skill started here; it is dropped, the {} complete skill(s) before it are kept",
-                    unfinished.recording,
-                    unfinished.start_line,
-                    self.demonstrations.len()
-                )
-            })
-            .collect()
+        unfinished_warnings(self.unfinished.as_ref(), self.demonstrations.len())
     }
+}
+
+/// The warning of a skill left open after `complete` complete ones.
+fn unfinished_warnings(unfinished: Option<&Unfinished>, complete: usize) -> Vec<String> {
+    unfinished
+        .iter()
+        .map(|unfinished| {
+            format!(
+                "{}:{}: event: the recording ends inside the skill started here; it is dropped, the {} complete skill(s) before it are kept",
+                unfinished.recording,
+                unfinished.start_line,
+                complete
+            )
+        })
+        .collect()
 }
 
 /// The network and the segmenter of one recording, fed one frame at a time.
@@ -102,6 +107,19 @@ impl FrameLearner {
         self.network.vocabulary()
     }
 
+    /// The network after the last frame pushed (what a live caller shows).
+    pub fn network(&self) -> &SemanticNetwork {
+        &self.network
+    }
+
+    /// What [`LearnedFrames::warnings`] would say if the stream ended now.
+    pub fn warnings(&self) -> Vec<String> {
+        unfinished_warnings(
+            self.segmenter.unfinished().as_ref(),
+            self.demonstrations.len(),
+        )
+    }
+
     /// The demonstrations, and the skill still open if the recording ended inside it.
     pub fn finish(self) -> LearnedFrames {
         LearnedFrames {
@@ -156,7 +174,13 @@ mod tests {
             learner.push(i + 2, frame).expect("valid stream");
         }
         assert_eq!(learner.frames(), frames.len());
+        let live = learner.warnings();
         let learned = learner.finish();
+        assert_eq!(
+            live,
+            learned.warnings(),
+            "the live warnings are the final ones"
+        );
         let lines = frames.iter().enumerate().map(|(i, f)| (i + 2, f));
         let again = learn_frames("r.jsonl", header, &config, SegmentOptions::default(), lines)
             .expect("valid stream");

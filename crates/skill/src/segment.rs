@@ -314,6 +314,16 @@ impl Segmenter {
         self.open.is_some()
     }
 
+    /// The skill open now, if any (what [`Segmenter::finish`] would return), for a live caller
+    /// that warns without ending the stream.
+    pub fn unfinished(&self) -> Option<Unfinished> {
+        self.open.as_ref().map(|o| Unfinished {
+            recording: self.recording.clone(),
+            index: o.index,
+            start_line: o.start_line,
+        })
+    }
+
     /// Ends the stream: the skill still open, if any, is returned so the caller can warn.
     pub fn finish(self) -> Option<Unfinished> {
         self.open.map(|o| Unfinished {

@@ -79,8 +79,8 @@ $("gripper").addEventListener("click", () => send("gripper"));
 $("waypoint").addEventListener("click", () => send("waypoint"));
 $("undo").addEventListener("click", () => send("undo"));
 $("reset").addEventListener("click", () => send("reset", { object: $("reset-object").value }));
-$("show-frames").addEventListener("change", (e) => { view.showFrames = e.target.checked; view.draw(); });
-$("show-reach").addEventListener("change", (e) => { view.showReach = e.target.checked; view.draw(); });
+$("show-frames").addEventListener("change", (e) => { view.showFrames = e.target.checked; view.requestDraw(); });
+$("show-reach").addEventListener("change", (e) => { view.showReach = e.target.checked; view.requestDraw(); });
 
 function element(tag, attrs, children) {
   const node = document.createElement(tag);
@@ -120,18 +120,25 @@ function renderSkills(learned) {
   for (const w of learned.warnings) box.append(element("p", { class: "warning" }, [w]));
 }
 
-let lastSkills = "";
+// The DOM is touched only where the text changed (a poll that changes nothing costs no layout).
+function setText(node, text) { if (node.textContent !== text) node.textContent = text; }
+
+let lastSkills = "", lastTriplets = "";
 function render(reply) {
   studio.state = reply;
   const t = reply.teach;
   if (t) {
     view.state = t;
     const yaw = (t.gripper_yaw_rad * 180) / Math.PI;
-    $("readout").textContent = `gripper ${t.gripper_p.map((v) => (v * 1000).toFixed(1)).join(", ")} mm, yaw ${yaw.toFixed(1)}°, ${t.gripper_closed ? "closed" : "open"}${t.held ? " on " + t.held : ""} · t ${t.time_s.toFixed(2)} s · ${reply.recording} line ${t.lines}`;
+    setText($("readout"), `gripper ${t.gripper_p.map((v) => (v * 1000).toFixed(1)).join(", ")} mm, yaw ${yaw.toFixed(1)}°, ${t.gripper_closed ? "closed" : "open"}${t.held ? " on " + t.held : ""} · t ${t.time_s.toFixed(2)} s · ${reply.recording} line ${t.lines}`);
     const button = $("startstop");
-    button.textContent = t.in_skill ? "stop" : "start";
+    setText(button, t.in_skill ? "stop" : "start");
     button.classList.toggle("recording", t.in_skill);
-    $("triplets").replaceChildren(...t.triplets.map((x) => element("li", {}, [x])));
+    const triplets = t.triplets.join("\n");
+    if (triplets !== lastTriplets) {
+      lastTriplets = triplets;
+      $("triplets").replaceChildren(...t.triplets.map((x) => element("li", {}, [x])));
+    }
     const select = $("reset-object");
     if (select.options.length !== t.objects.length) {
       select.replaceChildren(...t.objects.map((o) => element("option", {}, [o.id])));
@@ -139,7 +146,7 @@ function render(reply) {
   }
   const skills = JSON.stringify(reply.learned);
   if (skills !== lastSkills) { lastSkills = skills; renderSkills(reply.learned); }
-  view.draw();
+  view.requestDraw();
 }
 
 async function poll() {
@@ -164,25 +171,60 @@ async function poll() {
   benchRender();
 })();
 
-// `?bench=render&seconds=S` (semskill bench studio): the cell view redrawn at every animation
-// frame for S seconds while the page polls as usual, the count posted to the server (which
-// accepts it only when the bench started it).
+// `?bench=render&seconds=S` (semskill bench studio), while the page polls as usual: first the
+// browser's own ceiling (animation frames a second with nothing drawn), then S seconds in which
+// every animation frame moves the gripper (a state change, as teaching makes) and completes a
+// redraw of the cell view, counted; then draw() timed alone, with and without the cached
+// layers. The figures are posted to the server (which accepts them only when the bench
+// started it).
 function benchRender() {
   const params = new URLSearchParams(location.search);
   if (params.get("bench") !== "render") return;
   const seconds = Number(params.get("seconds")) || 5;
-  let frames = 0, first = null;
-  const tick = (now) => {
-    if (first === null) first = now;
-    view.draw();
-    frames += 1;
-    if (now - first < seconds * 1000) { requestAnimationFrame(tick); return; }
-    const elapsed = (now - first) / 1000;
+  const rate = (ms, onFrame) => new Promise((resolve) => {
+    let frames = 0, first = null;
+    const tick = (now) => {
+      if (first === null) first = now;
+      else { onFrame(now); frames += 1; }
+      if (now - first < ms) { requestAnimationFrame(tick); return; }
+      resolve({ frames, seconds: (now - first) / 1000 });
+    };
+    requestAnimationFrame(tick);
+  });
+  const moved = (now) => {
+    const st = view.state;
+    if (!st || !st.gripper_p) return;
+    const p = st.gripper_p.slice();
+    p[2] = 0.3 + 0.05 * Math.sin(now / 300);
+    view.state = { ...st, gripper_p: p };
+  };
+  const timeDraws = (n) => {
+    const t0 = performance.now();
+    for (let i = 0; i < n; i++) view.draw();
+    return (performance.now() - t0) / n;
+  };
+  (async () => {
+    const ceiling = await rate(1000, () => {});
+    let drawMs = 0;
+    const redraws = await rate(seconds * 1000, (now) => {
+      moved(now);
+      const t0 = performance.now();
+      view.draw();
+      drawMs += performance.now() - t0;
+    });
+    view.cacheLayers = false;
+    const uncached = timeDraws(50);
+    view.cacheLayers = true;
+    const cached = timeDraws(50);
     fetch("/api/bench/render", {
       method: "POST",
       headers: { "Content-Type": "application/json" },
-      body: JSON.stringify({ frames, seconds: elapsed, fps: (frames - 1) / elapsed, width: view.canvas.width, height: view.canvas.height }),
+      body: JSON.stringify({
+        frames: redraws.frames, seconds: redraws.seconds, fps: redraws.frames / redraws.seconds,
+        ceiling_fps: ceiling.frames / ceiling.seconds,
+        draw_ms: drawMs / Math.max(1, redraws.frames), draw_cached_ms: cached, draw_uncached_ms: uncached,
+        width: view.canvas.width, height: view.canvas.height,
+      }),
     });
-  };
-  requestAnimationFrame(tick);
+  })();
 }

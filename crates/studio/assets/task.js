@@ -225,9 +225,68 @@ function replay(frames) {
   }).then(() => { task.replaying = false; });
 }
 
-async function showTask(reply, what) {
+// The run streamed as it happens: started on the server (POST /api/task/start, which plans
+// first), its progress polled; each step turns green (or red) as its check completes, and the
+// view plays the camera frames as they arrive (the server paces the run at three times the
+// simulated clock, the pace frames are played at).
+async function runLive() {
+  const body = { init: arrangementRows("init"), goal: arrangementRows("goal") };
+  task.busy = true;
+  task.ran = null;
+  status("running the plan in the simulated cell…");
+  try {
+    const response = await fetch("/api/task/start", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+    const started = await response.json();
+    showError(started.error);
+    if (started.error || response.status !== 202) {
+      status("");
+      if (!started.error) await showTask(started, "run");
+      return started;
+    }
+    const steps = document.getElementById("task-steps");
+    steps.replaceChildren(...(started.steps || []).map((s) => element("li", { class: "planned" }, [s])));
+    task.live = { id: started.id, checks: [] };
+    const queue = [];
+    let ended = false;
+    task.replaying = true;
+    const played = new Promise((resolve) => {
+      const play = () => {
+        const f = queue.shift();
+        if (f) {
+          showReplayFrame(taskView, task.cell, f);
+          document.getElementById("task-editing").textContent = `the run, t ${f.t.toFixed(1)} s`;
+        }
+        if (ended && !queue.length) resolve(); else setTimeout(play, 33);
+      };
+      play();
+    });
+    let next = 0, last = null;
+    for (;;) {
+      const p = await getJson(`/api/task/progress?since=${next}`);
+      if (p.id !== started.id) { last = { error: "another run was started" }; break; }
+      queue.push(...p.frames);
+      next = p.next;
+      task.live.checks = p.checks;
+      [...steps.children].forEach((li, i) => { li.className = p.checks[i] === "not_run" ? "planned" : p.checks[i]; });
+      if (!p.running) { last = p; break; }
+      await new Promise((resolve) => setTimeout(resolve, 100));
+    }
+    ended = true;
+    await played;
+    task.replaying = false;
+    drawTaskView();
+    status("");
+    showError(last.error);
+    if (last.reply) await showTask(last.reply, "run", true);
+    return last.reply || last;
+  } finally {
+    task.busy = false;
+  }
+}
+
+async function showTask(reply, what, played) {
   if (what === "program") { task.made = reply; return; }
-  if (reply.replay) {
+  if (reply.replay && !played) {
     document.getElementById("task-steps").replaceChildren(...(reply.steps || []).map((s) => element("li", { class: "planned" }, [s])));
     await replay(reply.replay);
     drawTaskView();
@@ -254,7 +313,7 @@ for (const radio of document.querySelectorAll("input[name=task-edit]")) {
   radio.addEventListener("change", () => { task.editing = radio.value; drawTaskView(); });
 }
 document.getElementById("task-plan").addEventListener("click", () => askTask("plan"));
-document.getElementById("task-run").addEventListener("click", () => askTask("run"));
+document.getElementById("task-run").addEventListener("click", () => runLive());
 document.getElementById("task-download").addEventListener("click", async () => {
   const reply = await askTask("program");
   if (!reply || reply.error || !reply.program) return;

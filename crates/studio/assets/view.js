@@ -37,6 +37,10 @@ class CellView {
     this.cell = null; this.state = null;
     this.showFrames = false; this.showReach = true;
     this.frames = 0;
+    // The table, the spots (under everything) and the reach (over it) change only with the
+    // camera or the cell: drawn once into offscreen layers, copied at each redraw.
+    this.layers = null; this.layersKey = ""; this.cacheLayers = true;
+    this.pendingFrame = 0;
     // A page may pick objects with the mouse (dragHandler: down → true when it took the
     // press); any other press orbits.
     this.dragHandler = null; this.dragging = false;
@@ -55,12 +59,12 @@ class CellView {
       this.azimuth -= (e.clientX - drag[0]) * 0.01;
       this.elevation = Math.max(0.05, Math.min(1.5, this.elevation + (e.clientY - drag[1]) * 0.01));
       drag = [e.clientX, e.clientY];
-      this.draw();
+      this.requestDraw();
     });
     canvas.addEventListener("wheel", (e) => {
       e.preventDefault();
       this.distance = Math.max(0.4, Math.min(6, this.distance * (e.deltaY > 0 ? 1.1 : 0.9)));
-      this.draw();
+      this.requestDraw();
     }, { passive: false });
   }
 
@@ -104,19 +108,70 @@ class CellView {
     }
   }
 
+  // One redraw at the next animation frame, however many changes come before it.
+  requestDraw() {
+    if (this.pendingFrame) return;
+    this.pendingFrame = requestAnimationFrame(() => { this.pendingFrame = 0; this.draw(); });
+  }
+
+  // Faces projected and sorted back to front.
+  projectFaces(list) {
+    const out = list.map((f) => {
+      const pts = f.pts.map((p) => this.project(p));
+      return { pts, colour: f.colour, depth: pts.reduce((a, p) => a + p[2], 0) / pts.length };
+    });
+    out.sort((a, b) => b.depth - a.depth);
+    return out;
+  }
+
+  fillFaces(ctx, faces) {
+    ctx.strokeStyle = "rgba(0,0,0,0.25)";
+    for (const f of faces) {
+      ctx.beginPath();
+      ctx.moveTo(f.pts[0][0], f.pts[0][1]);
+      for (let i = 1; i < f.pts.length; i++) ctx.lineTo(f.pts[i][0], f.pts[i][1]);
+      ctx.closePath();
+      ctx.fillStyle = f.colour;
+      ctx.fill();
+      ctx.stroke();
+    }
+  }
+
+  // The table and the spots lie under everything: drawn first, apart from the sorted rest
+  // (a face as large as the table would sort wrongly against a cube by its centre).
+  drawGround(ctx) {
+    const cell = this.cell, t = cell.table, table = [], spots = [];
+    this.boxFaces([t.center_m[0], t.center_m[1], t.surface_z_m - 0.01], [0, 0, 0, 1], [t.size_m[0] / 2, t.size_m[1] / 2, 0.01], GREYS.table, table);
+    for (const s of cell.spots) {
+      this.boxFaces([s.pose.p[0], s.pose.p[1], t.surface_z_m + 0.0005], s.pose.q, [s.size_m[0] / 2, s.size_m[1] / 2, 0.0005], GREYS.spot, spots);
+    }
+    this.fillFaces(ctx, this.projectFaces(table));
+    this.fillFaces(ctx, this.projectFaces(spots));
+  }
+
+  // The offscreen layers for the current camera and cell, redrawn only when those changed.
+  staticLayers() {
+    const w = this.canvas.width, h = this.canvas.height;
+    const key = [this.azimuth, this.elevation, this.distance, ...this.target, w, h, this.showReach].join(",");
+    if (this.layers && this.layersKey === key && this.layers.cell === this.cell) return this.layers;
+    const make = () => { const c = document.createElement("canvas"); c.width = w; c.height = h; return c; };
+    const under = make(), over = make();
+    this.drawGround(under.getContext("2d"));
+    if (this.showReach) this.drawReach(over.getContext("2d"));
+    this.layers = { under, over, cell: this.cell };
+    this.layersKey = key;
+    return this.layers;
+  }
+
   draw() {
     const ctx = this.ctx, cell = this.cell;
     this.frames += 1;
+    if (this.pendingFrame) { cancelAnimationFrame(this.pendingFrame); this.pendingFrame = 0; }
     ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
     if (!cell) return;
-    // The table and the spots lie under everything: drawn first, apart from the sorted rest
-    // (a face as large as the table would sort wrongly against a cube by its centre).
-    const ground = [], faces = [];
-    const t = cell.table;
-    this.boxFaces([t.center_m[0], t.center_m[1], t.surface_z_m - 0.01], [0, 0, 0, 1], [t.size_m[0] / 2, t.size_m[1] / 2, 0.01], GREYS.table, ground);
-    for (const s of cell.spots) {
-      this.boxFaces([s.pose.p[0], s.pose.p[1], t.surface_z_m + 0.0005], s.pose.q, [s.size_m[0] / 2, s.size_m[1] / 2, 0.0005], GREYS.spot, ground);
-    }
+    const layers = this.cacheLayers ? this.staticLayers() : null;
+    if (layers) ctx.drawImage(layers.under, 0, 0); else this.drawGround(ctx);
+    const faces = [];
     const st = this.state;
     if (st) {
       for (const o of st.objects) {
@@ -134,32 +189,13 @@ class CellView {
       }
       this.boxFaces(at([0, 0, -(g.finger_length_m + g.housing_m[2] / 2)]), q, g.housing_m.map((v) => v / 2), GREYS.housing, faces);
     }
-    const project = (list) => {
-      const out = list.map((f) => {
-        const pts = f.pts.map((p) => this.project(p));
-        return { pts, colour: f.colour, depth: pts.reduce((a, p) => a + p[2], 0) / pts.length };
-      });
-      out.sort((a, b) => b.depth - a.depth);
-      return out;
-    };
-    const tableFaces = project(ground.slice(0, 6));
-    const spotFaces = project(ground.slice(6));
-    for (const f of [...tableFaces, ...spotFaces, ...project(faces)]) {
-      ctx.beginPath();
-      ctx.moveTo(f.pts[0][0], f.pts[0][1]);
-      for (const p of f.pts.slice(1)) ctx.lineTo(p[0], p[1]);
-      ctx.closePath();
-      ctx.fillStyle = f.colour;
-      ctx.fill();
-      ctx.strokeStyle = "rgba(0,0,0,0.25)";
-      ctx.stroke();
-    }
-    if (this.showReach) this.drawReach();
+    this.fillFaces(ctx, this.projectFaces(faces));
+    if (layers) { if (this.showReach) ctx.drawImage(layers.over, 0, 0); } else if (this.showReach) this.drawReach(ctx);
     if (this.showFrames && st) this.drawFrames(st.nodes);
   }
 
-  drawReach() {
-    const r = this.cell.robot, b = r.base.p, ctx = this.ctx;
+  drawReach(ctx) {
+    const r = this.cell.robot, b = r.base.p;
     ctx.strokeStyle = "rgba(40,90,200,0.35)";
     for (const plane of [0, 1, 2]) {
       ctx.beginPath();
@@ -188,6 +224,22 @@ class CellView {
 }
 window.CellView = CellView;
 
+// One frame of a run's replay drawn in `view` (shared by the replay and the task page's live run).
+function showReplayFrame(view, cell, f) {
+  const classOf = (id) => (cell.objects.find((o) => o.id === id) || {}).class || "";
+  const sizeOf = (id) => {
+    const c = cell.classes[classOf(id)];
+    return c ? c.size_m : [0.05, 0.05, 0.05];
+  };
+  view.cell = cell;
+  const objects = f.objects.map((o) => ({ ...o, class: classOf(o.id), size_m: sizeOf(o.id) }));
+  // Closed on a cube: the fingers drawn at its width (the cube nearest the TCP).
+  const held = f.gripper_closed ? objects.find((o) => Math.hypot(o.p[0] - f.gripper_p[0], o.p[1] - f.gripper_p[1], o.p[2] - f.gripper_p[2]) < 0.04) : null;
+  view.state = { ...f, held: held ? held.id : null, objects };
+  view.draw();
+}
+window.showReplayFrame = showReplayFrame;
+
 // A run's replay (every third camera frame: t, gripper_p, gripper_q, gripper_closed, objects
 // with id, p, q) played in `view` at 30 frames a second (three times the run's pace); `onFrame`
 // hears each frame drawn. Shared by the task and the study pages. Resolves when it has ended.
@@ -195,19 +247,9 @@ function playReplay(view, cell, frames, onFrame) {
   return new Promise((resolve) => {
     if (!frames || !frames.length) { resolve(); return; }
     let i = 0;
-    const classOf = (id) => (cell.objects.find((o) => o.id === id) || {}).class || "";
-    const sizeOf = (id) => {
-      const c = cell.classes[classOf(id)];
-      return c ? c.size_m : [0.05, 0.05, 0.05];
-    };
     const step = () => {
       const f = frames[i];
-      view.cell = cell;
-      const objects = f.objects.map((o) => ({ ...o, class: classOf(o.id), size_m: sizeOf(o.id) }));
-      // Closed on a cube: the fingers drawn at its width (the cube nearest the TCP).
-      const held = f.gripper_closed ? objects.find((o) => Math.hypot(o.p[0] - f.gripper_p[0], o.p[1] - f.gripper_p[1], o.p[2] - f.gripper_p[2]) < 0.04) : null;
-      view.state = { ...f, held: held ? held.id : null, objects };
-      view.draw();
+      showReplayFrame(view, cell, f);
       if (onFrame) onFrame(f, i);
       i += 1;
       if (i < frames.length) setTimeout(step, 33); else resolve();

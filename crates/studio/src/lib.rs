@@ -9,7 +9,9 @@
 //! Endpoints (docs/studio.md): `GET /` and `/assets/…` (the embedded page), `GET /api/cell`,
 //! `GET /api/state`, `GET /api/graph.svg` (the live network), `GET /api/timeline?recording=PATH`,
 //! `GET /api/frame?recording=PATH&index=N` (scrubbing), `GET /api/files`, `GET /files/PATH`
-//! (DIR only), `POST /api/teach/ACTION`, `POST /api/upload?name=NAME` (a recording, checked by
+//! (DIR only), `POST /api/task/plan`, `/api/task/run`, `/api/task/program`, `POST
+//! /api/task/start` and `GET /api/task/progress?since=N` (the run streamed to the task page),
+//! `POST /api/teach/ACTION`, `POST /api/upload?name=NAME` (a recording, checked by
 //! the recording reader), `POST /api/study/start`, `GET /api/study/progress`, `/api/study/runs`
 //! and `/api/study/run?teacher=N&problem=I_J` (the study page, `study`), and for `semskill bench studio` only `POST
 //! /api/bench/render` (the page's redraw rate, accepted when [`Studio::accept_bench_reports`]
@@ -102,6 +104,8 @@ pub struct Studio {
     plausibility: semnet::PlausibilityConfig,
     teach: Mutex<Teach>,
     study: study::Study,
+    /// The task page's run as it happens (`/api/task/start`, `/api/task/progress`).
+    task_run: task::SharedRun,
     /// The figures the page posted to `/api/bench/render`; None unless started by the bench.
     bench_reports: Option<Arc<Mutex<Vec<Value>>>>,
 }
@@ -154,6 +158,7 @@ impl Studio {
             problem: config.problem.clone(),
             plausibility: config.plausibility.clone(),
             teach: Mutex::new(teach),
+            task_run: task::SharedRun::default(),
             bench_reports: None,
         };
         {
@@ -249,6 +254,14 @@ impl Studio {
             ("GET", "/api/task/scene") => self.scene_arrangement(query),
             ("POST", "/api/task/plan") => self.task(body, task::plan_reply),
             ("POST", "/api/task/run") => self.task(body, task::run_reply),
+            ("POST", "/api/task/start") => self.task_start(body),
+            ("GET", "/api/task/progress") => {
+                match query_value(query, "since").map(|v| v.map(|s| s.parse::<usize>())) {
+                    None => Reply::json(200, &task::progress(&self.task_run, 0)),
+                    Some(Ok(Ok(since))) => Reply::json(200, &task::progress(&self.task_run, since)),
+                    _ => Reply::error(400, "the query's since=N: a frame index (0 = the first)"),
+                }
+            }
             ("POST", "/api/task/program") => self.task_program(body),
             ("GET", "/api/frame") => self.frame(query),
             ("POST", "/api/study/start") => match self.study.start(body) {
@@ -415,6 +428,19 @@ impl Studio {
         match answer(&request, &self.context(files.as_ref())) {
             Ok(value) => Reply::json(200, &value),
             Err(e) => Reply::error(400, e),
+        }
+    }
+
+    /// `/api/task/start`: the run of `/api/task/run` in a thread, its progress polled.
+    fn task_start(&self, body: &[u8]) -> Reply {
+        let request: task::TaskRequest = match serde_json::from_slice(body) {
+            Ok(r) => r,
+            Err(e) => return Reply::error(400, format!("request body: {e}")),
+        };
+        let files = self.lock().written.clone();
+        match task::start_run(&request, &self.context(files.as_ref()), &self.task_run) {
+            Ok((status, value)) => Reply::json(status, &value),
+            Err((status, message)) => Reply::error(status, message),
         }
     }
 

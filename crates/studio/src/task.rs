@@ -4,12 +4,14 @@
 //! after every step, by the library calls `semskill problem`, `plan` and `study` make.
 
 use crate::Error;
-use exec::run::{execute_plan, Outcome, RunOptions};
+use exec::run::{execute_plan_observed, Outcome, RunEvent, RunOptions};
 use exec::LibraryFiles;
 use planner::{Engine, Options, SearchLimits, Status};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use sim::{Arrangement, Cell, Placement};
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 /// The camera seed of the task page's perception and runs (fixed: the same request gives the
@@ -241,19 +243,38 @@ pub fn plan_reply(request: &TaskRequest, context: &Context<'_>) -> Result<Value,
 /// step `ok` (its effects observed), `failed` (the first whose effects were not) or `not_run`.
 pub fn run_reply(request: &TaskRequest, context: &Context<'_>) -> Result<Value, Error> {
     let task = task(request, context)?;
-    let (plan, mut reply) = plan(&task)?;
+    let (plan, reply) = plan(&task)?;
     let Some(plan) = plan else {
         return Ok(reply);
     };
-    let (cell, options) = (context.cell, context.options);
-    let execution = execute_plan(
+    run_plan(
+        &task,
+        &plan,
+        reply,
+        context.cell,
+        context.options,
+        &mut |_| {},
+    )
+}
+
+/// Runs a solved task's plan; `reply` is its plan reply, completed with the run.
+fn run_plan(
+    task: &Task,
+    plan: &planner::plan::Plan,
+    mut reply: Value,
+    cell: &Cell,
+    options: &RunOptions,
+    observe: &mut dyn FnMut(RunEvent<'_>),
+) -> Result<Value, Error> {
+    let execution = execute_plan_observed(
         cell,
         &task.init,
         SEED,
         &task.library,
-        &plan,
+        plan,
         &task.goal_atoms,
         options,
+        observe,
     )?;
     let failure = match &execution.outcome {
         Outcome::Reached => None,
@@ -279,6 +300,186 @@ pub fn run_reply(request: &TaskRequest, context: &Context<'_>) -> Result<Value, 
         .map(|p| json!({ "object": p.object, "on": p.on }))
         .collect::<Vec<_>>()));
     Ok(reply)
+}
+
+/// How much faster than the simulated clock a live run is streamed (the replay's pace: three
+/// times the run's).
+const LIVE_SPEED: f64 = 3.0;
+
+/// The task page's run as it happens (`POST /api/task/start`, polled by `GET
+/// /api/task/progress`): the plan's steps, how many passed their checks, the replay frames
+/// perceived so far, and at the end `/api/task/run`'s reply for the same request.
+#[derive(Debug, Default)]
+pub struct LiveRun {
+    /// Counts the runs started (the page polls the one it started).
+    id: u64,
+    running: bool,
+    steps: Vec<String>,
+    checked: usize,
+    frames: Vec<Value>,
+    replay: ReplayFrames,
+    reply: Option<Value>,
+    error: Option<String>,
+}
+
+/// A live run shared with the thread that runs it.
+pub type SharedRun = Arc<Mutex<LiveRun>>;
+
+fn lock(run: &Mutex<LiveRun>) -> MutexGuard<'_, LiveRun> {
+    run.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// `POST /api/task/start`: plans at once (no plan: the plan reply, 200, as `/api/task/run`
+/// answers it), else starts the run in a thread, paced to [`LIVE_SPEED`] times the simulated
+/// clock so the page can follow it, and answers 202 with the plan. One run at a time.
+pub fn start_run(
+    request: &TaskRequest,
+    context: &Context<'_>,
+    live: &SharedRun,
+) -> Result<(u16, Value), (u16, String)> {
+    if lock(live).running {
+        return Err((
+            409,
+            "a run is already going: one at a time (see /api/task/progress)".to_string(),
+        ));
+    }
+    let bad = |e: Error| (400, e.to_string());
+    let task = task(request, context).map_err(bad)?;
+    let (plan, reply) = plan(&task).map_err(bad)?;
+    let Some(plan) = plan else {
+        return Ok((200, reply));
+    };
+    let id = {
+        let mut run = lock(live);
+        if run.running {
+            return Err((409, "a run is already going: one at a time".to_string()));
+        }
+        *run = LiveRun {
+            id: run.id + 1,
+            running: true,
+            steps: reply["steps"]
+                .as_array()
+                .map(|a| {
+                    a.iter()
+                        .filter_map(Value::as_str)
+                        .map(String::from)
+                        .collect()
+                })
+                .unwrap_or_default(),
+            ..LiveRun::default()
+        };
+        run.id
+    };
+    let mut started = reply.clone();
+    started["started"] = json!(true);
+    started["id"] = json!(id);
+    let (cell, options, shared) = (
+        context.cell.clone(),
+        context.options.clone(),
+        Arc::clone(live),
+    );
+    let spawned = std::thread::Builder::new()
+        .name("semskill-task-run".to_string())
+        .spawn(move || {
+            let mut last_t: Option<f64> = None;
+            let mut observe = |event: RunEvent<'_>| match event {
+                RunEvent::Perceived(frames) => {
+                    lock(&shared).push_frames(frames);
+                    // Paced by the frames' own clock (no wall clock read).
+                    if let (Some(first), Some(last)) = (frames.first(), frames.last()) {
+                        let from = last_t.unwrap_or(first.t);
+                        let dt = (last.t - from).max(0.0) / LIVE_SPEED;
+                        last_t = Some(last.t);
+                        std::thread::sleep(Duration::from_secs_f64(dt.min(60.0)));
+                    }
+                }
+                RunEvent::Checked(step) => lock(&shared).checked = step,
+            };
+            let done = run_plan(&task, &plan, reply, &cell, &options, &mut observe);
+            let mut run = lock(&shared);
+            run.running = false;
+            match done {
+                Ok(value) => run.reply = Some(value),
+                Err(e) => run.error = Some(e.to_string()),
+            }
+        });
+    if let Err(e) = spawned {
+        let mut run = lock(live);
+        run.running = false;
+        run.error = Some(format!("cannot start the run's thread: {e}"));
+        return Err((500, format!("cannot start the run's thread: {e}")));
+    }
+    Ok((202, started))
+}
+
+/// `GET /api/task/progress?since=N`: the live run's state, its replay frames from index N on.
+pub fn progress(live: &SharedRun, since: usize) -> Value {
+    let run = lock(live);
+    let checks: Vec<&str> = match &run.reply {
+        Some(reply) => reply["checks"]
+            .as_array()
+            .map(|c| c.iter().filter_map(Value::as_str).collect())
+            .unwrap_or_default(),
+        None => (1..=run.steps.len())
+            .map(|n| match n {
+                n if n <= run.checked => "ok",
+                n if n == run.checked + 1 && run.running => "running",
+                _ => "not_run",
+            })
+            .collect(),
+    };
+    json!({
+        "id": run.id,
+        "running": run.running,
+        "steps": run.steps,
+        "checks": checks,
+        "frames": run.frames.get(since..).unwrap_or(&[]),
+        "next": run.frames.len(),
+        "reply": run.reply,
+        "error": run.error,
+    })
+}
+
+impl LiveRun {
+    fn push_frames(&mut self, frames: &[sensing::Frame]) {
+        for frame in frames {
+            if let Some(value) = self.replay.push(frame) {
+                self.frames.push(value);
+            }
+        }
+    }
+}
+
+/// [`replay`]'s frames one camera frame at a time: every third, each object where it was
+/// last seen.
+#[derive(Debug, Default)]
+struct ReplayFrames {
+    seen: BTreeMap<String, ([f64; 3], [f64; 4])>,
+    count: usize,
+}
+
+impl ReplayFrames {
+    fn push(&mut self, frame: &sensing::Frame) -> Option<Value> {
+        for o in &frame.objects {
+            self.seen
+                .insert(o.id.clone(), geom::pq_from_pose(&o.world_from_object));
+        }
+        let i = self.count;
+        self.count += 1;
+        (i % 3 == 0).then(|| replay_frame(frame, &self.seen))
+    }
+}
+
+fn replay_frame(frame: &sensing::Frame, seen: &BTreeMap<String, ([f64; 3], [f64; 4])>) -> Value {
+    let (gp, gq) = geom::pq_from_pose(&frame.world_from_gripper);
+    json!({
+        "t": frame.t,
+        "gripper_p": gp,
+        "gripper_q": gq,
+        "gripper_closed": frame.gripper_closed,
+        "objects": seen.iter().map(|(id, (p, q))| json!({ "id": id, "p": p, "q": q })).collect::<Vec<_>>(),
+    })
 }
 
 /// Each step's check: `failed` (the step whose effects were not observed), `ok` (run, its
@@ -446,24 +647,16 @@ pub fn scene_arrangement(name: &str, text: &str, context: &Context<'_>) -> Resul
 /// the time, the gripper's pose and state, and each object where the camera last saw it (an
 /// object hidden in a frame stays where it was seen).
 pub(crate) fn replay(frames: &[sensing::Frame]) -> Value {
-    let mut seen: std::collections::BTreeMap<&str, ([f64; 3], [f64; 4])> =
-        std::collections::BTreeMap::new();
+    let mut seen = BTreeMap::new();
     let mut out = Vec::new();
     for (i, frame) in frames.iter().enumerate() {
         for o in &frame.objects {
-            seen.insert(&o.id, geom::pq_from_pose(&o.world_from_object));
+            seen.insert(o.id.clone(), geom::pq_from_pose(&o.world_from_object));
         }
         if i % 3 != 0 && i + 1 != frames.len() {
             continue;
         }
-        let (gp, gq) = geom::pq_from_pose(&frame.world_from_gripper);
-        out.push(json!({
-            "t": frame.t,
-            "gripper_p": gp,
-            "gripper_q": gq,
-            "gripper_closed": frame.gripper_closed,
-            "objects": seen.iter().map(|(id, (p, q))| json!({ "id": id, "p": p, "q": q })).collect::<Vec<_>>(),
-        }));
+        out.push(replay_frame(frame, &seen));
     }
     json!(out)
 }

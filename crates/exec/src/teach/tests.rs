@@ -143,3 +143,65 @@ fn each_language_shows_the_skills_own_block_of_the_module_learn_writes() {
         assert!(code.lines().count() > 3, "{target}: {code}");
     }
 }
+
+/// The session's library is what the whole recording, read again from its bytes, gives
+/// (without the deleted demonstrations): files, skills and warnings.
+fn assert_learns_as_learn<W: Write>(s: &TeachSession<W>, options: &TeachOptions) {
+    let (demos, vocabulary, warnings) =
+        learn_recording("teach.jsonl", s.recording_text(), &options.network).expect("reads");
+    let deleted = s.deleted();
+    let demos: Vec<_> = demos
+        .into_iter()
+        .filter(|d| !deleted.contains(&d.source.first_line))
+        .collect();
+    let (again, _) = learn_library(&demos, &vocabulary, options).expect("learns");
+    assert_eq!(again.files, s.learned().files);
+    assert_eq!(again.skills, s.learned().skills);
+    assert_eq!(warnings, s.learned().warnings);
+}
+
+#[test]
+fn learning_at_each_stop_is_learning_the_whole_recording_again() {
+    let cell = Cell::paper().expect("cell");
+    let options = TeachOptions::new("teach.jsonl");
+    let mut s = TeachSession::open(&cell, options.clone(), b"", Vec::new()).expect("open");
+    assert_eq!(pick_yellow(&mut s).as_deref(), Some("pick"));
+    assert_learns_as_learn(&s, &options);
+    // A place onto the free spot, with waypoints.
+    s.start().expect("start");
+    let hang = {
+        let st = s.state();
+        let cube = st
+            .objects
+            .iter()
+            .find(|o| o.id == "cube_yellow")
+            .expect("cube");
+        cube.p[2] - st.gripper_p[2]
+    };
+    let centre = 0.025 + 0.003;
+    go(&mut s, [0.45, -0.15, centre - hang + 0.1]);
+    s.waypoint().expect("waypoint");
+    go(&mut s, [0.45, -0.15, centre - hang]);
+    assert_eq!(s.toggle_gripper().expect("open"), None);
+    s.waypoint().expect("waypoint");
+    go(&mut s, [0.45, -0.15, centre - hang + 0.1]);
+    s.waypoint().expect("waypoint");
+    s.park().expect("park");
+    assert_eq!(s.stop().expect("stop").as_deref(), Some("place"));
+    assert_learns_as_learn(&s, &options);
+    assert_eq!(s.undo().expect("undo"), "place");
+    assert_learns_as_learn(&s, &options);
+    s.delete("pick").expect("delete");
+    assert!(s.learned().skills.is_empty());
+    assert_learns_as_learn(&s, &options);
+
+    // Reopened inside a skill: the open skill's warning, and the deleted ones stay deleted.
+    s.start().expect("start");
+    let mut again = options.clone();
+    again.deleted = s.deleted();
+    let text = s.recording_text().to_vec();
+    let reopened = TeachSession::open(&cell, again, &text, Vec::new()).expect("reopen");
+    assert!(reopened.in_skill());
+    assert_eq!(reopened.learned().warnings.len(), 1);
+    assert_learns_as_learn(&reopened, &options);
+}
