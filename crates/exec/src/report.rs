@@ -61,6 +61,11 @@ pub struct TeacherRow {
     pub skills: Vec<LearnedSkillRow>,
     /// Demonstrations pruned as duplicates of a kept skill.
     pub pruned: usize,
+    /// What learning by class did, one line per demonstration merged into a kept skill over
+    /// `part` or kept apart from a skill of the same role with other part classes, in the words
+    /// of `semskill learn`: `teachers/1/recording.jsonl:6535-7224: merged into place_into_tray
+    /// over part (cube, cylinder)`. Empty when every part is of one class (the paper's study).
+    pub by_class: Vec<String>,
     /// Warnings of learning (e.g. a skill left open at the end).
     pub warnings: Vec<String>,
     /// Problems planned against this teacher's domain.
@@ -362,6 +367,17 @@ impl Report {
                 s.verdicts_contradicted_by_truth
             );
         }
+        // Which demonstrations merged over `part` and which stayed apart (the paper's study has
+        // one class: no such lines, its table as before).
+        if self.teachers.iter().any(|t| !t.by_class.is_empty()) {
+            out.push('\n');
+            out.push_str("learned by class:\n");
+            for t in &self.teachers {
+                for line in &t.by_class {
+                    let _ = writeln!(out, "  teacher #{}: {line}", t.teacher);
+                }
+            }
+        }
         let failures = self.failure_lines();
         if !failures.is_empty() {
             out.push('\n');
@@ -449,6 +465,69 @@ mod tests {
         assert_eq!((odd.count, odd.median_ms, odd.max_ms), (3, 2.0, 3.0));
         let even = TimeSummary::of(&[4.0, 1.0, 2.0, 8.0]).unwrap();
         assert_eq!((even.median_ms, even.max_ms), (3.0, 8.0));
+    }
+
+    /// A report of one teacher and no runs, learning by class as given.
+    fn one_teacher(by_class: &[&str]) -> Report {
+        Report {
+            format: FORMAT.to_string(),
+            version: VERSION,
+            seed: 1,
+            teachers: vec![TeacherRow {
+                teacher: 1,
+                demonstrated: KindCounts::default(),
+                demo_time_s: 0.0,
+                frames: 0,
+                arrangement: String::new(),
+                skills: Vec::new(),
+                pruned: 0,
+                by_class: by_class.iter().map(ToString::to_string).collect(),
+                warnings: Vec::new(),
+                problems: 0,
+                planned: 0,
+                executed: 0,
+                missing_skills: Vec::new(),
+            }],
+            problems: Vec::new(),
+            runs: Vec::new(),
+            totals: Totals {
+                runs: 0,
+                planned: 0,
+                planned_rate: 0.0,
+                executed: 0,
+                executed_rate: 0.0,
+                lost_to_missing_skills: 0,
+                lost_otherwise: 0,
+                execution_failures: 0,
+                verdicts_contradicted_by_truth: 0,
+            },
+            paper: None,
+            timings: Timings::default(),
+        }
+    }
+
+    #[test]
+    fn the_table_says_which_demonstrations_merged_by_class_and_which_stayed_apart() {
+        let merged = "teachers/1/recording.jsonl:6535-7224: merged into place_into_tray over part (cube, cylinder)";
+        let apart = "teachers/1/recording.jsonl:1200-1400: kept apart as pick_2 from pick: differs in precondition";
+        let table = one_teacher(&[merged, apart]).to_table();
+        let section = table
+            .split("learned by class:\n")
+            .nth(1)
+            .unwrap_or_else(|| panic!("no section:\n{table}"));
+        let lines: Vec<&str> = section.lines().take(2).collect();
+        assert_eq!(
+            lines,
+            [
+                format!("  teacher #1: {merged}"),
+                format!("  teacher #1: {apart}")
+            ]
+        );
+        let json: serde_json::Value =
+            serde_json::from_str(&one_teacher(&[merged]).to_json()).expect("json");
+        assert_eq!(json["teachers"][0]["by_class"][0], merged);
+        // One class everywhere: no such section, the table as before.
+        assert!(!one_teacher(&[]).to_table().contains("by class"));
     }
 
     #[test]

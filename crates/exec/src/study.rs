@@ -253,6 +253,8 @@ struct Taught {
     /// The skills' module in the study's robot language.
     code: robotcode::Code,
     pruned: usize,
+    /// Demonstrations merged over `part` or kept apart by class, as report lines.
+    by_class: Vec<String>,
     warnings: Vec<String>,
 }
 
@@ -457,6 +459,22 @@ fn learn_teacher(
         .iter()
         .filter(|a| matches!(a, Added::Pruned { .. }))
         .count();
+    let by_class = learned
+        .demonstrations
+        .iter()
+        .zip(&added)
+        .filter(|(_, a)| matches!(a, Added::Merged { .. } | Added::KeptApart { .. }))
+        .map(|(demo, a)| {
+            let s = &demo.source;
+            format!(
+                "{}:{}-{}: {}",
+                s.recording,
+                s.first_line,
+                s.last_line,
+                a.describe()
+            )
+        })
+        .collect();
     if library.skills.is_empty() {
         return Err(Error::NoSkillLearned {
             teacher: profile.number,
@@ -490,6 +508,7 @@ fn learn_teacher(
         domain_text,
         code,
         pruned,
+        by_class,
         warnings,
     })
 }
@@ -1206,6 +1225,7 @@ fn assemble(
                 })
                 .collect(),
             pruned: t.pruned,
+            by_class: t.by_class.clone(),
             warnings: t.warnings.clone(),
             problems: mine.len(),
             planned: mine.iter().filter(|r| r.plan.status == "solved").count(),

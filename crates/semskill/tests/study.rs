@@ -48,6 +48,11 @@ fn a_two_teacher_study_writes_its_directory_and_a_versioned_report() {
     assert_eq!(report["runs"].as_array().map(Vec::len), Some(4));
     assert_eq!(report["teachers"][0]["teacher"], 1);
     assert_eq!(report["totals"]["runs"], 4);
+    // Cubes of one class: nothing merges by class, and the table has no such section.
+    for t in report["teachers"].as_array().expect("teachers") {
+        assert_eq!(t["by_class"], serde_json::json!([]), "{t}");
+    }
+    assert!(!text.contains("learned by class"), "{text}");
 
     // What the study wrote is what the other commands read: plan a problem against a domain.
     let plan = semskill(

@@ -138,6 +138,36 @@ fn the_kitting_study_executes_every_plan_and_names_the_skills_to_demonstrate() {
         assert!(actions.contains(expected), "{expected}: {actions:?}");
     }
 
+    // Merging by class is told: teacher 1 puts a cylinder and then a cube into a tray, one
+    // skill over `part`, said in report.json, in the table, and by `semskill learn` on the
+    // same recording in the same words.
+    let by_class: Vec<&str> = teachers[0]["by_class"]
+        .as_array()
+        .expect("by_class")
+        .iter()
+        .map(|l| l.as_str().expect("a line"))
+        .collect();
+    let merge = by_class
+        .iter()
+        .find(|l| l.contains(": merged into place_into_tray over part (cube, cylinder)"))
+        .unwrap_or_else(|| panic!("{by_class:?}"));
+    assert!(merge.starts_with("teachers/1/recording.jsonl:"), "{merge}");
+    assert!(table.contains("learned by class:\n"), "{table}");
+    assert!(table.contains(&format!("  teacher #1: {merge}")), "{table}");
+    // Beside the study's directory, which the determinism check below compares whole.
+    let learned = root.path().join("learned_1");
+    let learned = learned.to_str().expect("utf-8 path");
+    let learn = semskill(
+        &dir,
+        &["learn", "teachers/1/recording.jsonl", "--out", learned],
+    );
+    assert_eq!(learn.status.code(), Some(0), "{}", stderr(&learn));
+    assert!(
+        stdout(&learn).contains(&format!("  (merged)         from {merge}")),
+        "{}",
+        stdout(&learn)
+    );
+
     // Every plan found validates against its domain and problem, and was executed to the
     // goal: by perception and by the simulator's ground truth.
     let mut plans = 0;
