@@ -620,8 +620,9 @@ pub fn placements_json(arrangement: &Arrangement) -> Value {
         .collect::<Vec<_>>())
 }
 
-/// The arrangement a scene file of DIR shows, as the network grounds it: each object on the
-/// object it is stacked directly on, else on the spot it occupies; an object on neither (held,
+/// The arrangement a scene file of DIR shows, as the network grounds it: each object in the
+/// container it is inside (the simulator's arrangements put a part "on" its tray), else on the
+/// object it is stacked directly on, else on the spot it occupies; an object on none (held,
 /// toppled, unseen) is left out and named.
 pub fn scene_arrangement(name: &str, text: &str, context: &Context<'_>) -> Result<Value, Error> {
     let (snapshot, _) = ground_scene(name, text, &context.options.network, context.plausibility)?;
@@ -635,7 +636,10 @@ pub fn scene_arrangement(name: &str, text: &str, context: &Context<'_>) -> Resul
                 .find(|t| t.predicate == predicate && t.from == object && t.to != object)
                 .map(|t| t.to.clone())
         };
-        match on("is_stacked_on").or_else(|| on("is_occupying_spot")) {
+        match on("is_inside")
+            .or_else(|| on("is_stacked_on"))
+            .or_else(|| on("is_occupying_spot"))
+        {
             Some(on) => placements.push(json!({ "object": object, "on": on })),
             None => unplaced.push(object),
         }

@@ -131,13 +131,15 @@ fn the_bench_endpoint_answers_only_a_server_started_by_the_bench() {
     assert_eq!(got[0]["frames"], 300);
 }
 
-#[test]
-fn the_state_json_carries_each_objects_shape_and_container() {
-    let root = tempfile::tempdir().unwrap();
+fn kitting_cell() -> Cell {
     let text = include_str!("../../../examples/cells/kitting.toml");
+    Cell::from_toml_str(text, "kitting.toml").expect("kitting cell")
+}
+
+fn kitting_studio(dir: &std::path::Path) -> Studio {
     let config = StudioConfig {
-        dir: root.path().to_path_buf(),
-        cell: Cell::from_toml_str(text, "kitting.toml").expect("kitting cell"),
+        dir: dir.to_path_buf(),
+        cell: kitting_cell(),
         cell_name: "kitting.toml".to_string(),
         network: semnet::NetworkConfig::default(),
         target: robotcode::Target::Drl,
@@ -147,7 +149,59 @@ fn the_state_json_carries_each_objects_shape_and_container() {
         host: "127.0.0.1".to_string(),
         port: 0,
     };
-    let s = Studio::new(&config).expect("studio");
+    Studio::new(&config).expect("studio")
+}
+
+#[test]
+fn a_scene_with_a_part_in_a_tray_reads_as_the_arrangement_that_put_it_there() {
+    let root = tempfile::tempdir().unwrap();
+    let cell = kitting_cell();
+    let mut placements = cell.initial_arrangement().placements;
+    for p in &mut placements {
+        if p.object == "cylinder_1" {
+            p.on = "tray_1".into();
+        }
+    }
+    let arrangement = sim::Arrangement::new(placements);
+    let (_, text) =
+        exec::study::perceive_arrangement(&cell, &arrangement, 1, &exec::RunOptions::default())
+            .expect("perceived");
+    std::fs::write(root.path().join("scene.jsonl"), text).expect("writes the scene");
+    let s = kitting_studio(root.path());
+    let reply = s.handle("GET", "/api/task/scene?path=scene.jsonl", b"");
+    assert_eq!(
+        reply.status,
+        200,
+        "{}",
+        String::from_utf8_lossy(&reply.body)
+    );
+    let got: Value = serde_json::from_slice(&reply.body).expect("json");
+    assert_eq!(got["unplaced"], json!([]), "{got}");
+    let mut read: Vec<(String, String)> = got["placements"]
+        .as_array()
+        .expect("placements")
+        .iter()
+        .map(|p| {
+            (
+                p["object"].as_str().unwrap().into(),
+                p["on"].as_str().unwrap().into(),
+            )
+        })
+        .collect();
+    read.sort();
+    let mut expected: Vec<(String, String)> = arrangement
+        .placements
+        .iter()
+        .map(|p| (p.object.clone(), p.on.clone()))
+        .collect();
+    expected.sort();
+    assert_eq!(read, expected);
+}
+
+#[test]
+fn the_state_json_carries_each_objects_shape_and_container() {
+    let root = tempfile::tempdir().unwrap();
+    let s = kitting_studio(root.path());
     let reply = s.handle("GET", "/api/state", b"");
     assert_eq!(reply.status, 200);
     let state: Value = serde_json::from_slice(&reply.body).expect("json");
