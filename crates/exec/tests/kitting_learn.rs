@@ -52,6 +52,37 @@ fn kitting_teachers_learn_skills_into_and_out_of_trays_over_a_type_hierarchy() {
             teacher.number
         );
         pddl::parse_domain(&text, "kitting domain").expect("the domain reads back");
+        // Room in a tray is `is_container_empty`: a part goes into an empty tray and leaves it
+        // empty, so a plan puts one part into a tray (the trays' capacity here; a capacity
+        // above 1 is not modelled: docs/world-model.md, Capacity).
+        for skill in &library.skills {
+            let on_tray = |atoms: &[skill::LiftedAtom]| {
+                atoms.iter().any(|a| {
+                    a.predicate == "is_container_empty"
+                        && skill
+                            .parameters
+                            .iter()
+                            .any(|p| p.container && a.args == [p.name.clone()])
+                })
+            };
+            match skill.kind {
+                skill::SkillKind::PlaceInto => assert!(
+                    on_tray(&skill.precondition) && on_tray(&skill.delete),
+                    "teacher {}: {} does not ask for an empty tray: {:?}",
+                    teacher.number,
+                    skill.name,
+                    skill.precondition
+                ),
+                skill::SkillKind::PickFrom => assert!(
+                    on_tray(&skill.add),
+                    "teacher {}: {} does not leave the tray empty: {:?}",
+                    teacher.number,
+                    skill.name,
+                    skill.add
+                ),
+                _ => {}
+            }
+        }
         names.extend(library.skills.iter().map(|s| s.name.clone()));
     }
     for expected in [

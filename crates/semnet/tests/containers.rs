@@ -60,6 +60,8 @@ fn scene() -> Vec<(&'static str, &'static str, Pose)> {
         ("tray_a", "tray", at(0.45, -0.15, TRAY[2] / 2.0, 0.0)),
         ("part_1", "cube", at(0.40, -0.16, in_tray(CUBE), 0.2)),
         ("part_2", "cube", at(0.50, -0.13, in_tray(CUBE), -0.1)),
+        // A cylinder beside them, well inside the walls: tray_a holds its capacity, 3.
+        ("peg_3", "peg", at(0.465, -0.19, in_tray(PEG[2]), 0.0)),
         ("tray_b", "tray", at(bx, by, TRAY[2] / 2.0, byaw)),
         ("part_3", "cube", at(cx, cy, in_tray(CUBE), byaw)),
         ("peg_1", "peg", at(px, py, in_tray(PEG[2]), 0.0)),
@@ -69,6 +71,8 @@ fn scene() -> Vec<(&'static str, &'static str, Pose)> {
         ("peg_2", "peg", at(0.45, 0.15, PEG[2] / 2.0, 0.0)),
         // A cube on the table, on nothing.
         ("loose", "cube", at(0.25, 0.05, CUBE / 2.0, 0.7)),
+        // An empty tray on the bare table: the one is_container_empty.
+        ("tray_c", "tray", at(0.20, -0.13, TRAY[2] / 2.0, 0.0)),
     ]
 }
 
@@ -155,6 +159,8 @@ fn a_static_scene_with_trays_grounds_without_chatter_under_camera_noise() {
         Triplet::binary("is_inside", "part_1", "tray_a"),
         Triplet::binary("is_inside", "part_2", "tray_a"),
         Triplet::binary("is_inside", "part_3", "tray_b"),
+        Triplet::binary("is_inside", "peg_3", "tray_a"),
+        Triplet::unary("is_container_empty", "tray_c"),
         Triplet::binary("is_occupying_spot", "tray_a", "spot_a"),
         Triplet::binary("is_occupying_spot", "base", "spot_b"),
         Triplet::binary("is_occupying_spot", "peg_2", "spot_c"),
@@ -164,7 +170,7 @@ fn a_static_scene_with_trays_grounds_without_chatter_under_camera_noise() {
     }
     for t in &truth {
         // A part in a tray (or in the band of one) is on no spot and not on the tray's rim.
-        if ["part_1", "part_2", "part_3", "peg_1"].contains(&t.from.as_str()) {
+        if ["part_1", "part_2", "part_3", "peg_1", "peg_3"].contains(&t.from.as_str()) {
             assert!(
                 t.predicate == "is_inside"
                     || t.predicate == "is_clear_from_top"
@@ -172,7 +178,10 @@ fn a_static_scene_with_trays_grounds_without_chatter_under_camera_noise() {
                 "{t:?}"
             );
         }
-        assert_ne!(t.predicate, "is_container_empty", "{t:?}");
+        // Only the tray with nothing in it is empty (a cube is no container).
+        if t.predicate == "is_container_empty" {
+            assert_eq!(t.from, "tray_c", "{t:?}");
+        }
     }
 
     // Through the camera: the first complete frame is the scene (the band aside), the golden
