@@ -21,6 +21,12 @@ pub enum RelaxedKind {
     Ff,
 }
 
+#[derive(Clone, Copy, Default)]
+struct OpProgress {
+    unsat: u32,
+    cost: u32,
+}
+
 /// Shared delete-relaxation structure: preconditions as CSR, per-fact consumers.
 pub struct RelaxedHeuristic<'t> {
     /// The relaxed operators: the task's own, or split at conditional effects.
@@ -37,11 +43,20 @@ pub struct RelaxedHeuristic<'t> {
     pre_of: Vec<OpId>,
     pre_count: Vec<u32>,
     no_pre_ops: Vec<OpId>,
+    /// CSR per relaxed operator: its add effects and its preconditions, in one array each.
+    /// The exploration touches every reached operator's effects once per evaluation; read
+    /// from each `Operator` (its own heap vectors) that costs a cache miss per operator on
+    /// tasks of thousands of operators, most of an evaluation's time.
+    add_start: Vec<u32>,
+    adds: Vec<FactId>,
+    pre_start: Vec<u32>,
+    pres: Vec<FactId>,
     // Per-evaluation scratch.
     fact_cost: Vec<u32>,
     supporter: Vec<OpId>,
-    unsat: Vec<u32>,
-    op_cost: Vec<u32>,
+    /// Per relaxed operator: its preconditions not yet reached and its cost so far, side by
+    /// side (one cache line for both, touched together for every precondition reached).
+    ops: Vec<OpProgress>,
     /// What reaching through each operator adds to a fact's cost: 1 (unit), or its cost + 1.
     weight: Vec<u32>,
     /// Bucket queue on integer costs (unit operator costs): bucket c holds facts at cost c.
@@ -79,6 +94,17 @@ impl<'t> RelaxedHeuristic<'t> {
                 fill[p.index()] += 1;
             }
         }
+        let flat = |lists: &mut dyn Iterator<Item = &Vec<FactId>>| {
+            let mut start = vec![0u32];
+            let mut items = Vec::new();
+            for l in lists {
+                items.extend_from_slice(l);
+                start.push(items.len() as u32);
+            }
+            (start, items)
+        };
+        let (add_start, adds) = flat(&mut task.operators.iter().map(|o| &o.add));
+        let (pre_start, pres) = flat(&mut task.operators.iter().map(|o| &o.pre));
         let mut goal_flag = vec![false; nf];
         for &g in &task.goal {
             goal_flag[g.index()] = true;
@@ -97,10 +123,13 @@ impl<'t> RelaxedHeuristic<'t> {
                 .filter(|&i| task.operators[i].pre.is_empty())
                 .map(OpId::from_index)
                 .collect(),
+            add_start,
+            adds,
+            pre_start,
+            pres,
             fact_cost: vec![INF; nf],
             supporter: vec![NONE; nf],
-            unsat: vec![0; no],
-            op_cost: vec![0; no],
+            ops: vec![OpProgress::default(); no],
             weight,
             counted: vec![0; original.num_operators()],
             task,
@@ -140,8 +169,12 @@ impl<'t> RelaxedHeuristic<'t> {
         // h_add sums can blow up on contrived tasks; capping keeps the bucket queue small and
         // the pop order monotone (capped values only lose precision, never soundness of h_max).
         let c = cost.saturating_add(self.weight[op.index()]).min(MAX_COST);
-        for k in 0..self.task.operators[op.index()].add.len() {
-            let f = self.task.operators[op.index()].add[k];
+        let (a, b) = (
+            self.add_start[op.index()] as usize,
+            self.add_start[op.index() + 1] as usize,
+        );
+        for k in a..b {
+            let f = self.adds[k];
             if c < self.fact_cost[f.index()] {
                 self.fact_cost[f.index()] = c;
                 self.supporter[f.index()] = op;
@@ -163,8 +196,9 @@ impl<'t> RelaxedHeuristic<'t> {
     fn explore(&mut self, state: &[u64]) -> bool {
         self.fact_cost.fill(INF);
         self.supporter.fill(NONE);
-        self.unsat.copy_from_slice(&self.pre_count);
-        self.op_cost.fill(0);
+        for (o, &n) in self.ops.iter_mut().zip(&self.pre_count) {
+            *o = OpProgress { unsat: n, cost: 0 };
+        }
         for b in &mut self.buckets {
             b.clear();
         }
@@ -215,14 +249,14 @@ impl<'t> RelaxedHeuristic<'t> {
             );
             for k in a..b {
                 let op = self.pre_of[k];
-                let oc = &mut self.op_cost[op.index()];
-                *oc = match self.kind {
-                    RelaxedKind::Max => (*oc).max(c),
-                    _ => oc.saturating_add(c),
+                let o = &mut self.ops[op.index()];
+                o.cost = match self.kind {
+                    RelaxedKind::Max => o.cost.max(c),
+                    _ => o.cost.saturating_add(c),
                 };
-                self.unsat[op.index()] -= 1;
-                if self.unsat[op.index()] == 0 {
-                    let cost = self.op_cost[op.index()];
+                o.unsat -= 1;
+                if o.unsat == 0 {
+                    let cost = o.cost;
                     self.reach(op, cost);
                 }
             }
@@ -257,10 +291,11 @@ impl<'t> RelaxedHeuristic<'t> {
             }
             self.marked_op[op.index()] = stamp;
             let task_op = self.parent.get(op.index()).copied().unwrap_or(op);
-            let o = &self.task.operators[op.index()];
+            let pre = &self.pres
+                [self.pre_start[op.index()] as usize..self.pre_start[op.index() + 1] as usize];
             if task_op.index() >= self.original.num_operators() {
                 // An axiom: free, and not an operator to prefer.
-                self.stack.extend(o.pre.iter().copied());
+                self.stack.extend_from_slice(pre);
                 continue;
             }
             // Several effects of one operator in the relaxed plan: it is applied once.
@@ -270,13 +305,15 @@ impl<'t> RelaxedHeuristic<'t> {
             }
             if let Some(p) = pref.as_deref_mut() {
                 // Cost 0 means applicable, except through a free negated derived atom.
-                if self.op_cost[op.index()] == 0
+                if self.ops[op.index()].cost == 0
                     && self.original.applicable(task_op, |f| test(state, f))
                 {
                     p.push(task_op);
                 }
             }
-            self.stack.extend(o.pre.iter().copied());
+            let pre = &self.pres
+                [self.pre_start[op.index()] as usize..self.pre_start[op.index() + 1] as usize];
+            self.stack.extend_from_slice(pre);
         }
         if let Some(p) = pref {
             p.sort_unstable();
