@@ -101,11 +101,8 @@ fn place_spots(
                 ),
             ));
         };
-        let spread = estimates
-            .iter()
-            .map(|e| (e.translation.vector - mean.translation.vector).norm())
-            .fold(0.0, f64::max);
-        if spread > 0.01 {
+        let spread = spread_m(&estimates, &mean);
+        if spread > MOVED_M {
             reports.push(format!(
                 "{}: marker {} places spot {} up to {:.1} mm from its mean over {} images: did it move?",
                 sources.images,
@@ -166,11 +163,8 @@ pub fn perceive(
                     ),
                 ));
             };
-            let spread = estimates
-                .iter()
-                .map(|e| (e.translation.vector - mean.translation.vector).norm())
-                .fold(0.0, f64::max);
-            if spread > 0.01 {
+            let spread = spread_m(&estimates, &mean);
+            if spread > MOVED_M {
                 reports.push(format!(
                     "{}: the world marker {id} places the camera up to {:.1} mm from its mean over {} images: did the camera move?",
                     sources.images,
@@ -400,6 +394,17 @@ fn gripper_at(robot: &[RobotSample], t: f64, tol: f64) -> Option<(Pose, bool)> {
 
 /// The mean of poses: translations averaged, rotations by the normalised sum of their
 /// quaternions (each on the first one's side), which for close rotations is their mean.
+/// A marker placed more than this far from its mean over the images has moved between them.
+const MOVED_M: f64 = 0.01;
+
+/// How far the farthest of `estimates` lies from `mean` (translation only).
+fn spread_m(estimates: &[Pose], mean: &Pose) -> f64 {
+    estimates
+        .iter()
+        .map(|e| (e.translation.vector - mean.translation.vector).norm())
+        .fold(0.0, f64::max)
+}
+
 fn mean_pose(poses: &[Pose]) -> Option<Pose> {
     let first = poses.first()?;
     let mut p = Vector3::zeros();
