@@ -1,8 +1,9 @@
 //! End-to-end tests of `semskill studio` through the real binary: every endpoint over HTTP
-//! (refused paths, bad uploads, two clients at once, garbage on the socket), and a real
-//! headless Chromium, driven over W3C WebDriver, teaching a pick, a place, a stack and an
-//! unstack with the page's own keys and clicks, then a goal planned and its run streamed; and
-//! the library learned stop by stop (with an undo and a delete) against the whole recording's.
+//! (refused paths, bad uploads, two clients at once, garbage on the socket), the folder and
+//! address options, and a real headless Chromium, driven over W3C WebDriver, checking the cell
+//! view, teaching a pick, a place, a stack and an unstack with the page's own keys and clicks,
+//! the live network followed, then a goal planned and its run streamed, a cube reset; and the
+//! library learned stop by stop (with an undo and a delete) against the whole recording's.
 
 #![allow(clippy::print_stdout, clippy::print_stderr)]
 
@@ -10,9 +11,10 @@ mod common;
 
 use common::browser::{http, json_of, serve, wait_for, Browser};
 use serde_json::{json, Value};
-use std::io::{Read, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 fn post(addr: SocketAddr, action: &str, body: &Value) -> (u16, Value) {
@@ -221,6 +223,74 @@ fn every_endpoint_answers_and_refuses_what_it_must() {
     assert_eq!(http(addr, "GET", "/api/state", b"").0, 200);
 }
 
+/// `semskill studio ARGS` run in `cwd`: its URL line, the state it answers, and all it wrote on
+/// stderr once ended.
+fn studio_in(cwd: &Path, args: &[&str]) -> (String, u16, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_semskill"))
+        .current_dir(cwd)
+        .arg("studio")
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the semskill binary runs");
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().expect("stdout"))
+        .read_line(&mut line)
+        .expect("the URL line");
+    let port: u16 = line
+        .rsplit(':')
+        .next()
+        .and_then(|rest| rest.split('/').next())
+        .and_then(|p| p.parse().ok())
+        .unwrap_or_else(|| panic!("no port in {line:?}"));
+    let (status, _) = http(
+        format!("127.0.0.1:{port}").parse().unwrap(),
+        "GET",
+        "/api/state",
+        b"",
+    );
+    let _ = child.kill();
+    let _ = child.wait();
+    let mut stderr = String::new();
+    child
+        .stderr
+        .take()
+        .expect("stderr")
+        .read_to_string(&mut stderr)
+        .expect("stderr reads");
+    (line, status, stderr)
+}
+
+#[test]
+fn the_folder_defaults_to_the_current_one_is_created_and_another_address_is_warned_about() {
+    let root = tempfile::tempdir().unwrap();
+    let (line, status, stderr) = studio_in(root.path(), &["--port", "0"]);
+    assert!(
+        line.contains(" at http://127.0.0.1:"),
+        "the loopback by default: {line}"
+    );
+    assert_eq!(status, 200);
+    assert!(
+        root.path().join("teach.jsonl").is_file(),
+        "DIR defaults to the current folder"
+    );
+    assert!(!stderr.contains("warning"), "{stderr}");
+
+    let (line, status, stderr) =
+        studio_in(root.path(), &["new/ws", "--port", "0", "--host", "0.0.0.0"]);
+    assert!(line.contains(" at http://0.0.0.0:"), "{line}");
+    assert_eq!(status, 200);
+    assert!(
+        root.path().join("new/ws/teach.jsonl").is_file(),
+        "DIR is created when absent"
+    );
+    assert!(
+        stderr.contains("semskill: warning: --host 0.0.0.0: whoever reaches this address can drive the studio and read every file of new/ws"),
+        "{stderr}"
+    );
+}
+
 #[test]
 fn two_clients_at_once_share_one_session_and_one_valid_recording() {
     let root = tempfile::tempdir().unwrap();
@@ -286,6 +356,11 @@ fn a_bad_recording_in_the_folder_is_shown_with_the_clis_message() {
     );
     let (status, _) = post(addr, "jog", &json!({"dz": 0.01}));
     assert_eq!(status, 409);
+    assert_eq!(
+        http(addr, "GET", "/api/graph.svg", b"").0,
+        409,
+        "no live network"
+    );
     let bad_cell = common::semskill(
         root.path(),
         &["studio", ".", "--cell", "missing.toml", "--port", "0"],
@@ -293,9 +368,11 @@ fn a_bad_recording_in_the_folder_is_shown_with_the_clis_message() {
     assert_eq!(bad_cell.status.code(), Some(2));
 }
 
-/// The person at the page: jogs with the arrow and page keys, in the largest steps first.
+/// The person at the page: jogs in the largest steps first, with the arrow and page keys, or
+/// (`clicks` set) with the page's on-screen jog buttons and its three buttons.
 struct Teacher<'a> {
     browser: &'a Browser,
+    clicks: std::cell::Cell<bool>,
 }
 
 const STEPS_MM: [(i64, usize); 4] = [(50, 4), (10, 3), (5, 2), (1, 1)];
@@ -326,6 +403,7 @@ impl Teacher<'_> {
             ("\u{E012}", "\u{E014}"),
             ("\u{E00E}", "\u{E00F}"),
         ][axis];
+        let (plus_button, minus_button) = [("x+", "x-"), ("y+", "y-"), ("z+", "z-")][axis];
         for (size, option) in STEPS_MM {
             let n = delta.abs() / size;
             if n == 0 {
@@ -333,8 +411,16 @@ impl Teacher<'_> {
             }
             self.browser
                 .click(&format!("#step-mm option:nth-child({option})"));
-            let key = if delta > 0 { plus } else { minus };
-            self.browser.keys(&key.repeat(n as usize));
+            if self.clicks.get() {
+                let button = if delta > 0 { plus_button } else { minus_button };
+                for _ in 0..n {
+                    self.browser.click(&format!("[data-jog=\"{button}\"]"));
+                }
+                self.browser.idle();
+            } else {
+                let key = if delta > 0 { plus } else { minus };
+                self.browser.keys(&key.repeat(n as usize));
+            }
             delta -= delta.signum() * n * size;
         }
     }
@@ -345,8 +431,34 @@ impl Teacher<'_> {
         self.axis(2, to[2]);
     }
 
+    /// A key, or with `clicks` the on-screen button the key stands for.
     fn press(&self, key: &str) {
-        self.browser.keys(key);
+        if !self.clicks.get() {
+            self.browser.keys(key);
+            return;
+        }
+        let button = match key {
+            "s" => "#startstop",
+            "g" => "#gripper",
+            "w" => "#waypoint",
+            "p" => "#park",
+            "h" => "#home",
+            other => panic!("no on-screen button for {other}"),
+        };
+        self.browser.click(button);
+        self.browser.idle();
+    }
+
+    /// Waits until the teach page's live graph shows (or no longer shows) the gripper holding
+    /// `cube`: an edge labelled is_holding.
+    fn live_holding(&self, cube: &str, holding: bool) {
+        wait_for(
+            self.browser,
+            &format!(
+                "const g = document.querySelector('#live-graph svg'); return !!g && !!g.querySelector('g.edge[data-predicate=\"is_holding\"][data-to=\"{cube}\"]') === {holding};"
+            ),
+            &format!("the live graph never showed is_holding {cube} = {holding}"),
+        );
     }
 
     /// The held cube's centre above the TCP (it hangs in the fingers as grasped).
@@ -406,6 +518,106 @@ impl Teacher<'_> {
     }
 }
 
+/// The teach page's cell view draws what the issue asks of it: each cube in its name's colour
+/// (an unnamed object in its class's), the gripper open or closed, the node frames and the
+/// reach on demand. Each drawn alone (the same state but the one thing) into the page's canvas
+/// and compared, then the page's own drawing restored.
+fn check_the_cell_view(browser: &Browser) {
+    let seen = browser.script(
+        r#"
+        const v = window.studio.view, st = v.state, c = v.canvas, ctx = v.ctx;
+        const keep = [v.state, v.showFrames, v.showReach];
+        const hash = () => { const d = ctx.getImageData(0, 0, c.width, c.height).data; let h = 0; for (let i = 0; i < d.length; i += 3) h = (h * 31 + d[i]) >>> 0; return h; };
+        const drawn = (state, frames, reach) => { v.state = state; v.showFrames = frames; v.showReach = reach; v.draw(); return hash(); };
+        const base = drawn(st, false, false);
+        const out = {
+          again: drawn(st, false, false) === base,
+          frames: drawn(st, true, false) !== base,
+          reach: drawn(st, false, true) !== base,
+          gripper: drawn({ ...st, gripper_closed: !st.gripper_closed }, false, false) !== base,
+          nodes: st.nodes.length,
+          colours: {},
+        };
+        drawn({ ...st, gripper_p: null }, false, false);
+        for (const o of st.objects) {
+          const p = v.project([o.p[0], o.p[1], o.p[2] + o.size_m[2] / 2]);
+          out.colours[o.id] = [...ctx.getImageData(Math.round(p[0]), Math.round(p[1]), 1, 1).data];
+        }
+        const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+        out.byClass = same(colourOf("part_1", "widget"), colourOf("part_2", "widget")) && PALETTE.some((p) => same(p, colourOf("part_1", "widget")));
+        out.nameWins = same(colourOf("part_red", "widget"), NAMED_COLOURS.red);
+        [v.state, v.showFrames, v.showReach] = keep;
+        v.draw();
+        return out;
+        "#,
+    );
+    for what in ["again", "frames", "reach", "gripper", "byClass", "nameWins"] {
+        assert_eq!(seen[what], json!(true), "the cell view: {what}: {seen}");
+    }
+    assert!(seen["nodes"].as_u64().unwrap_or(0) >= 4, "{seen}");
+    let rgb = |id: &str| -> [i64; 4] {
+        let c = &seen["colours"][id];
+        [0, 1, 2, 3].map(|i| c[i].as_i64().unwrap_or_else(|| panic!("{id}: {seen}")))
+    };
+    let [r, g, b, a] = rgb("cube_red");
+    assert!(a == 255 && r > 2 * g && r > 2 * b, "red: {seen}");
+    let [r, g, b, _] = rgb("cube_green");
+    assert!(g > 2 * r && g > 2 * b, "green: {seen}");
+    let [r, g, b, _] = rgb("cube_yellow");
+    assert!(r > 3 * b && g > 3 * b, "yellow: {seen}");
+}
+
+/// A mouse drag across the teach page's view orbits it and the wheel zooms it, then both are
+/// undone the same way (the later screenshots keep their viewpoint).
+fn orbit_and_zoom(browser: &Browser) {
+    let view = browser.element("#view");
+    let origin = json!({ common::browser::ELEMENT: view });
+    let camera = || {
+        let c = browser
+            .script("const v = window.studio.view; return [v.azimuth, v.elevation, v.distance];");
+        [0, 1, 2].map(|i| c[i].as_f64().expect("a number"))
+    };
+    let drag = |dx: i64, dy: i64| {
+        let moves = json!({"actions": [{"type": "pointer", "id": "mouse", "parameters": {"pointerType": "mouse"}, "actions": [
+            {"type": "pointerMove", "duration": 0, "origin": origin, "x": 0, "y": 0},
+            {"type": "pointerDown", "button": 0},
+            {"type": "pointerMove", "duration": 200, "origin": origin, "x": dx, "y": dy},
+            {"type": "pointerUp", "button": 0},
+        ]}]});
+        browser.call("POST", "/actions", &moves);
+        browser.call("DELETE", "/actions", &json!({}));
+    };
+    let wheel = |dy: i64| {
+        let scroll = json!({"actions": [{"type": "wheel", "id": "wheel", "actions": [
+            {"type": "scroll", "duration": 0, "origin": origin, "x": 0, "y": 0, "deltaX": 0, "deltaY": dy},
+        ]}]});
+        browser.call("POST", "/actions", &scroll);
+        browser.call("DELETE", "/actions", &json!({}));
+    };
+    let before = camera();
+    drag(100, 30);
+    let orbited = camera();
+    assert!(
+        (orbited[0] - (before[0] - 1.0)).abs() < 1e-6 && (orbited[1] - (before[1] + 0.3)).abs() < 1e-6,
+        "a drag 100 px right and 30 px down orbits by -1 rad and tilts by 0.3 rad: {before:?} -> {orbited:?}"
+    );
+    assert_eq!(orbited[2], before[2]);
+    wheel(120);
+    let zoomed = camera();
+    assert!(
+        (zoomed[2] / before[2] - 1.1).abs() < 1e-9,
+        "the wheel zooms out: {before:?} -> {zoomed:?}"
+    );
+    drag(-100, -30);
+    wheel(-120);
+    let back = camera();
+    assert!(
+        (back[0] - before[0]).abs() < 1e-6 && (back[1] - before[1]).abs() < 1e-6,
+        "{back:?}"
+    );
+    assert!((back[2] / before[2] - 0.99).abs() < 1e-9, "{back:?}");
+}
+
 fn assert_lists(name: &str, (add, del): &(String, String), adds: &[&str], dels: &[&str]) {
     for a in adds {
         assert!(add.contains(a), "{name}: add {add:?} lacks {a}");
@@ -440,6 +652,44 @@ fn drag_onto(browser: &Browser, from: &str, onto: &str) {
     ]}]});
     browser.call("POST", "/actions", &moves);
     browser.call("DELETE", "/actions", &json!({}));
+}
+
+/// The network page's *live* view follows the teach session while another client teaches: a
+/// second client (this test, over HTTP, as another tab would) puts the held yellow cube down on
+/// the table off the spots, and the page's graph loses its is_holding edge.
+fn follow_the_live_network(browser: &Browser, addr: SocketAddr) {
+    let edge = "#net-graph svg g.edge[data-predicate=\"is_holding\"][data-to=\"cube_yellow\"]";
+    browser.click("#net-live");
+    wait_for(
+        browser,
+        &format!("return document.getElementById('net-readout').textContent === 'live' && !!document.querySelector('{edge}');"),
+        "the live view never showed the held cube",
+    );
+    // Both drawings in the page (this one and the teach page's): ids stay unique, so each
+    // edge's arrowhead (url(#…)) is its own drawing's marker.
+    assert_eq!(
+        browser.script("const ids = [...document.querySelectorAll('[id]')].map((e) => e.id); return ids.filter((id, i) => ids.indexOf(id) !== i);"),
+        json!([]),
+        "duplicate ids in the page"
+    );
+    let (_, state) = http(addr, "GET", "/api/state", b"");
+    let mut other = HttpTeacher {
+        addr,
+        state: json_of(&state),
+    };
+    let g = HttpTeacher::point(&other.state["teach"]["gripper_p"]);
+    let hang = other.object("cube_yellow")[2] - g[2];
+    let low = 0.028 - hang;
+    other.go([0.45, -0.32, low + 0.1]);
+    other.go([0.45, -0.32, low]);
+    other.act("gripper", &json!({}));
+    other.go([0.45, -0.32, low + 0.1]);
+    other.act("park", &json!({}));
+    wait_for(
+        browser,
+        &format!("return !document.querySelector('{edge}') && !!document.querySelector('#net-graph svg') && window.studioNetwork.live && window.studioNetwork.view.state.gripper_closed === false;"),
+        "the live view did not follow the other client's release",
+    );
 }
 
 /// The task page, after the four skills: a goal set by dragging cubes in the view, planned,
@@ -542,12 +792,36 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
     );
     let shots = |name: &str| browser.screenshot(name);
     shots("teach-start.png");
-    let t = Teacher { browser: &browser };
+    check_the_cell_view(&browser);
+    orbit_and_zoom(&browser);
+    let t = Teacher {
+        browser: &browser,
+        clicks: std::cell::Cell::new(false),
+    };
+    t.live_holding("cube_yellow", false);
+
+    // Yaw: a turn with the key, and back with the on-screen button, in the page's 15° steps.
+    let yaw = || {
+        t.browser.state()["teach"]["gripper_yaw_rad"]
+            .as_f64()
+            .expect("yaw")
+    };
+    let yaw0 = yaw();
+    t.press("q");
+    assert!(
+        (yaw() - yaw0 - 15f64.to_radians()).abs() < 1e-3,
+        "q turns by 15°: {yaw0} -> {}",
+        yaw()
+    );
+    browser.click("[data-jog=\"yaw-\"]");
+    browser.idle();
+    assert!((yaw() - yaw0).abs() < 1e-3, "yaw− turns back: {}", yaw());
 
     // Pick the yellow cube off spot a.
     t.press("p");
     t.press("s");
     t.grasp("cube_yellow", true);
+    t.live_holding("cube_yellow", true);
     t.press("p");
     t.press("s");
     let pick = t.skill("pick");
@@ -558,13 +832,53 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         &["is_gripper_empty", "is_occupying_spot"],
     );
     shots("teach-pick.png");
+    // The rest of what the page shows of the skill: Π⁺ / Π⁻ / Π⁼, the nodes of interest, the
+    // frame and the decision-tree branch that chose it, the DRL def.
+    let shown = browser.script(
+        "const s = document.querySelector('#skill-pick'), t = (c) => s.querySelector(c).textContent; return [t('.pi-plus'), t('.pi-minus'), t('.pi-eq'), t('.noi'), t('.frame'), t('.pddl'), t('.code')];",
+    );
+    let text = |i: usize| shown[i].as_str().unwrap_or_default().to_string();
+    assert!(
+        text(0).contains("(is_holding gripper cube_yellow)"),
+        "Π⁺: {shown}"
+    );
+    assert!(
+        text(1).contains("(is_occupying_spot cube_yellow spot_a)"),
+        "Π⁻: {shown}"
+    );
+    assert!(
+        text(2).contains("(is_occupying_spot cube_red spot_b)"),
+        "Π⁼: {shown}"
+    );
+    assert!(
+        text(3).contains("cube_yellow"),
+        "nodes of interest: {shown}"
+    );
+    assert!(
+        text(4).contains("decision-tree branch: grasped"),
+        "frame: {shown}"
+    );
+    assert!(
+        text(5).trim_start().starts_with("(:action pick"),
+        "PDDL: {shown}"
+    );
+    assert!(text(6).contains("def pick("), "DRL: {shown}");
 
-    // Place it back on spot a.
+    // Place it back on spot a, with the on-screen buttons only (jogs, start/stop, gripper,
+    // waypoint, park), as a person with a mouse would.
     let spot_a = [0.45, -0.15, 0.0];
+    t.clicks.set(true);
     t.press("s");
+    assert_eq!(
+        browser.script("return document.getElementById('startstop').textContent;"),
+        "stop",
+        "the start/stop button says what it does next"
+    );
     t.release("cube_yellow", spot_a);
+    t.live_holding("cube_yellow", false);
     t.press("p");
     t.press("s");
+    t.clicks.set(false);
     let place = t.skill("place");
     assert_lists(
         "place",
@@ -650,9 +964,31 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         );
     }
 
+    // After the comparison: what follows adds frames (outside any skill) to the recording.
+    follow_the_live_network(&browser, addr);
+
     set_a_goal_by_dragging_plan_and_run(&browser, &dir);
     let severe = browser.severe_console_messages();
     assert!(severe.is_empty(), "JavaScript console errors: {severe:#?}");
+    // Offline: everything the page loaded came from the studio itself.
+    let foreign = browser.script(
+        "return performance.getEntriesByType('resource').map((e) => e.name).filter((n) => !n.startsWith(location.origin + '/') && !n.startsWith('blob:') && !n.startsWith('data:'));",
+    );
+    assert_eq!(foreign, json!([]), "resources from elsewhere");
+
+    // A cube set back by hand with the reset button (the yellow one, put down off the spots
+    // by the second client above): back on spot a, as the camera saw it.
+    browser.click("#nav-teach");
+    assert_eq!(
+        browser.script("return document.getElementById('reset-object').value;"),
+        "cube_yellow"
+    );
+    browser.click("#reset");
+    wait_for(
+        &browser,
+        "return !window.studio.busy() && window.studio.state.teach.triplets.includes('(is_occupying_spot cube_yellow spot_a)');",
+        "the reset cube was never seen back on spot a",
+    );
 
     // Delete `place` with its button: gone from the page and the library, and still gone when
     // the studio is started again on the folder.

@@ -100,20 +100,24 @@ fn files_under(dir: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// Polls the progress until the study has ended; its last answer.
-fn wait_for_study(addr: SocketAddr) -> Value {
+/// Polls the progress until the study has ended; its last answer, and the answers seen while
+/// it ran.
+fn wait_for_study(addr: SocketAddr) -> (Value, Vec<Value>) {
     let deadline = Instant::now() + STUDY_WAIT;
+    let mut seen = Vec::new();
     loop {
         let (status, progress) = get(addr, "/api/study/progress");
         assert_eq!(status, 200, "{progress}");
         if !matches!(progress["state"].as_str(), Some("running" | "writing")) {
-            return progress;
+            return (progress, seen);
         }
+        seen.push(progress.clone());
         assert!(
             Instant::now() < deadline,
             "the study never ended: {progress}"
         );
-        std::thread::sleep(Duration::from_millis(200));
+        // Often enough to see each phase of a small study (about a second in all) under way.
+        std::thread::sleep(Duration::from_millis(10));
     }
 }
 
@@ -181,8 +185,25 @@ fn the_study_endpoints_write_what_semskill_study_writes_and_refuse_what_they_mus
         reply["error"].as_str().unwrap().contains("already running"),
         "{reply}"
     );
-    let progress = wait_for_study(addr);
+    let (progress, seen) = wait_for_study(addr);
     assert_eq!(progress["state"], "finished", "{progress}");
+    // While it ran: the current phase with its counts, done never past total, as the page's
+    // progress bar shows them.
+    let running: Vec<&Value> = seen.iter().filter(|p| p["state"] == "running").collect();
+    assert!(!running.is_empty(), "never seen running: {seen:?}");
+    for p in &running {
+        assert!(p["options"]["command"]
+            .as_str()
+            .is_some_and(|c| c.starts_with("semskill study --runs --teachers 2 --seed 3 --out ")));
+        if let (Some(done), Some(total)) = (p["done"].as_u64(), p["total"].as_u64()) {
+            assert!(done <= total, "{p}");
+            assert!(!p["phase"].as_str().unwrap_or_default().is_empty(), "{p}");
+        }
+    }
+    assert!(
+        running.iter().any(|p| p["total"].is_u64()),
+        "no phase with counts while running: {running:?}"
+    );
     for phase in progress["phases"].as_array().unwrap() {
         assert!(
             phase["total"].is_u64() && phase["done"] == phase["total"],

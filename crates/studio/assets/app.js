@@ -13,6 +13,36 @@ window.studio = studio;
 
 const $ = (id) => document.getElementById(id);
 const view = new CellView($("view"));
+studio.view = view;
+
+// The live network as a graph (nodes and labelled edges, drawn by the server as `semskill graph
+// --svg` draws it), fetched again whenever the live triplets change: one fetch at a time, and
+// one more when they changed during it. The network page's *live* view shows the same drawing
+// (studio.afterRender).
+const liveGraph = { busy: false, stale: false, svg: "", fetched: 0 };
+studio.liveGraph = liveGraph;
+async function refreshLiveGraph() {
+  liveGraph.stale = true;
+  if (liveGraph.busy) return;
+  liveGraph.busy = true;
+  try {
+    while (liveGraph.stale) {
+      liveGraph.stale = false;
+      const response = await fetch("/api/graph.svg", { cache: "no-store" });
+      if (!response.ok) break;
+      liveGraph.svg = await response.text();
+      liveGraph.fetched += 1;
+      // Its arrowhead renamed: the network page's drawing has one of the same id, and an id
+      // must be unique for url(#…) to find the marker of its own drawing.
+      $("live-graph").innerHTML = liveGraph.svg.replaceAll('id="arrow"', 'id="live-arrow"').replaceAll("url(#arrow)", "url(#live-arrow)");
+      if (studio.afterRender) studio.afterRender();
+    }
+  } catch (e) {
+    showError(`the studio server does not answer (${e})`);
+  } finally {
+    liveGraph.busy = false;
+  }
+}
 
 function showError(message) {
   const box = $("error");
@@ -138,6 +168,7 @@ function render(reply) {
     if (triplets !== lastTriplets) {
       lastTriplets = triplets;
       $("triplets").replaceChildren(...t.triplets.map((x) => element("li", {}, [x])));
+      refreshLiveGraph();
     }
     const select = $("reset-object");
     if (select.options.length !== t.objects.length) {
@@ -147,6 +178,7 @@ function render(reply) {
   const skills = JSON.stringify(reply.learned);
   if (skills !== lastSkills) { lastSkills = skills; renderSkills(reply.learned); }
   view.requestDraw();
+  if (studio.afterRender) studio.afterRender();
 }
 
 async function poll() {

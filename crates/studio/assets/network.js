@@ -1,11 +1,12 @@
 // semskill studio: the network page. For any recording of the workspace folder a timeline
 // (every triplet as bars over time, the button events as lines); scrubbing moves the cell view
-// and the network drawing to that frame. "live" shows the teach session's network now.
+// and the network drawing to that frame. "live" shows the teach session's network now, and follows it.
 "use strict";
 
-const net = { timeline: null, index: 0, shown: -1, live: false, asked: 0 };
+const net = { timeline: null, index: 0, shown: -1, live: false, liveSvg: null, asked: 0 };
 window.studioNetwork = net;
 const netView = new CellView(document.getElementById("net-view"));
+net.view = netView;
 
 function page(name) {
   for (const p of ["teach", "network", "task", "study"]) {
@@ -124,13 +125,26 @@ document.getElementById("timeline").addEventListener("click", (e) => {
   document.getElementById("scrub").value = String(index);
   scrubTo(index);
 });
-document.getElementById("net-live").addEventListener("click", async () => {
-  net.live = true;
-  const svg = await (await fetch("/api/graph.svg", { cache: "no-store" })).text();
-  document.getElementById("net-graph").innerHTML = svg;
+// *live*: the teach session's network now, followed as it changes (teaching in another tab,
+// or by a script): the teach page's live graph and state, shown here after each of their updates.
+function showLive() {
+  if (!net.live) return;
+  const graph = document.getElementById("net-graph");
+  if (net.liveSvg !== studio.liveGraph.svg) {
+    net.liveSvg = studio.liveGraph.svg;
+    graph.innerHTML = net.liveSvg;
+  }
   netView.cell = studio.cell;
   netView.state = studio.state && studio.state.teach;
-  netView.draw();
+  netView.requestDraw();
+}
+studio.afterRender = showLive;
+document.getElementById("net-live").addEventListener("click", () => {
+  net.live = true;
+  net.liveSvg = null;
+  // The triplets the page has not seen change since the last fetch: fetched again.
+  refreshLiveGraph();
+  showLive();
   document.getElementById("net-readout").textContent = "live";
 });
 if (pageOf() !== "teach") page(pageOf());

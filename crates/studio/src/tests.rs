@@ -168,3 +168,53 @@ fn the_state_json_carries_each_objects_shape_and_container() {
         json!({"inner_m": [0.11, 0.11], "depth_m": 0.022, "capacity": 1})
     );
 }
+
+#[test]
+fn every_asset_the_page_names_is_served_by_the_studio_and_none_names_another_host() {
+    let root = tempfile::tempdir().unwrap();
+    let s = studio(root.path());
+    let page = String::from_utf8(s.handle("GET", "/", b"").body).expect("UTF-8");
+    let mut named = Vec::new();
+    for attribute in ["src=\"", "href=\""] {
+        for rest in page.split(attribute).skip(1) {
+            named.push(rest.split('"').next().unwrap_or_default().to_string());
+        }
+    }
+    let fetched: Vec<&String> = named
+        .iter()
+        .filter(|url| !url.starts_with('#') && !url.starts_with("data:"))
+        .collect();
+    // The five scripts and the stylesheet.
+    assert_eq!(fetched.len(), 6, "{named:?}");
+    for url in fetched {
+        assert!(url.starts_with("/assets/"), "{url}: not the studio's own");
+        let reply = s.handle("GET", url, b"");
+        assert_eq!(reply.status, 200, "{url}");
+        assert!(!reply.body.is_empty(), "{url}");
+    }
+    // Nothing loads from elsewhere at run time: no absolute URL, no CSS import or url(), no
+    // module loaded by name, no socket to another host.
+    for (name, text) in [
+        ("index.html", INDEX_HTML),
+        ("app.js", APP_JS),
+        ("view.js", VIEW_JS),
+        ("network.js", NETWORK_JS),
+        ("task.js", TASK_JS),
+        ("study.js", STUDY_JS),
+        ("style.css", STYLE_CSS),
+    ] {
+        for needle in [
+            "http:",
+            "https:",
+            "ws:",
+            "wss:",
+            "//cdn",
+            "url(",
+            "@import",
+            "import(",
+            "importScripts",
+        ] {
+            assert!(!text.contains(needle), "{name} holds {needle}");
+        }
+    }
+}

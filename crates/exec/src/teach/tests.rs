@@ -1,5 +1,6 @@
 //! Unit tests of the teach session: a pick taught by jogs and buttons is learned as `learn`
-//! would learn the recording, and a reopened recording continues.
+//! would learn the recording, a reopened recording continues, and a cube reset by hand is
+//! recorded.
 
 use super::*;
 
@@ -54,6 +55,32 @@ fn a_pick_taught_by_hand_is_learned_as_learn_learns_its_recording() {
         view.add
     );
     assert!(view.nodes_of_interest.contains(&"cube_yellow".to_string()));
+    // Π⁺, Π⁻, Π⁼ of the demonstration and the frame the decision tree chose for a pick.
+    let has = |set: &[String], t: &str| set.iter().any(|x| x == t);
+    assert!(
+        has(&view.added, "(is_holding gripper cube_yellow)"),
+        "{:?}",
+        view.added
+    );
+    assert!(
+        has(&view.deleted, "(is_occupying_spot cube_yellow spot_a)"),
+        "{:?}",
+        view.deleted
+    );
+    assert!(
+        has(&view.deleted, "(is_gripper_empty gripper)"),
+        "{:?}",
+        view.deleted
+    );
+    assert!(
+        has(&view.invariant, "(is_occupying_spot cube_red spot_b)"),
+        "{:?}",
+        view.invariant
+    );
+    assert!(!has(&view.invariant, "(is_holding gripper cube_yellow)"));
+    assert_eq!(view.branch, "grasped");
+    assert_eq!(view.frame_parameter.as_deref(), Some("x"));
+    assert_eq!(view.frame_at.as_deref(), Some("start"));
     assert_eq!(session.recording_text(), session.out.as_slice());
 
     // The same bytes through the learner again: the same library files.
@@ -204,4 +231,81 @@ fn learning_at_each_stop_is_learning_the_whole_recording_again() {
     assert!(reopened.in_skill());
     assert_eq!(reopened.learned().warnings.len(), 1);
     assert_learns_as_learn(&reopened, &options);
+}
+
+fn object_at<W: Write>(s: &TeachSession<W>, id: &str) -> [f64; 3] {
+    s.state()
+        .objects
+        .iter()
+        .find(|o| o.id == id)
+        .map(|o| o.p)
+        .unwrap_or_else(|| panic!("no {id}"))
+}
+
+#[test]
+fn a_cube_reset_by_hand_is_recorded_as_the_camera_sees_it() {
+    let cell = Cell::paper().expect("cell");
+    let options = TeachOptions::new("teach.jsonl");
+    let mut s = TeachSession::open(&cell, options.clone(), b"", Vec::new()).expect("open");
+    // Outside a skill: the yellow cube carried off spot_a and set on the red cube.
+    let yellow = object_at(&s, "cube_yellow");
+    go(&mut s, [yellow[0], yellow[1], yellow[2] + 0.1]);
+    go(&mut s, [yellow[0], yellow[1], yellow[2] - 0.003]);
+    assert_eq!(
+        s.toggle_gripper().expect("close").as_deref(),
+        Some("cube_yellow")
+    );
+    go(&mut s, [yellow[0], yellow[1], yellow[2] + 0.1]);
+    let err = s.reset_object("cube_yellow").expect_err("held");
+    assert!(err.to_string().contains("holds an object"), "{err}");
+    let red = object_at(&s, "cube_red");
+    let hang = object_at(&s, "cube_yellow")[2] - s.state().gripper_p[2];
+    let low = red[2] + 0.05 + 0.003 - hang;
+    go(&mut s, [red[0], red[1], low + 0.1]);
+    go(&mut s, [red[0], red[1], low]);
+    assert_eq!(s.toggle_gripper().expect("open"), None);
+    go(&mut s, [red[0], red[1], low + 0.1]);
+    s.park().expect("park");
+    let stacked = "(is_stacked_on cube_yellow cube_red)".to_string();
+    let on_a = "(is_occupying_spot cube_yellow spot_a)".to_string();
+    assert!(
+        s.state().triplets.contains(&stacked),
+        "{:?}",
+        s.state().triplets
+    );
+    assert!(!s.state().triplets.contains(&on_a));
+
+    let lines = s.state().lines;
+    s.reset_object("cube_yellow").expect("reset");
+    let after = s.state();
+    assert!(after.lines > lines, "the reset's frames are recorded");
+    let p = object_at(&s, "cube_yellow");
+    assert!(
+        (p[0] - 0.45).hypot(p[1] + 0.15) < 0.005,
+        "back on spot_a: {p:?}"
+    );
+    assert!(after.triplets.contains(&on_a), "{:?}", after.triplets);
+    assert!(!after.triplets.contains(&stacked), "{:?}", after.triplets);
+    assert!(
+        s.learned().skills.is_empty(),
+        "a hand's move teaches nothing"
+    );
+    // The recording itself shows it: its last frame, read as `semskill learn` reads it.
+    assert_eq!(s.recording_text(), s.out.as_slice());
+    let (snapshot, _) = timeline::network_at(
+        "teach.jsonl",
+        s.recording_text(),
+        &options.network,
+        after.lines - 2,
+    )
+    .expect("the last frame");
+    let believed: Vec<String> = snapshot.triplets.iter().map(triplet_text).collect();
+    assert!(believed.contains(&on_a), "{believed:?}");
+    assert!(!believed.contains(&stacked), "{believed:?}");
+
+    // Inside a skill the hand may not move a cube: that would teach the hand's move.
+    s.start().expect("start");
+    let err = s.reset_object("cube_red").expect_err("inside a skill");
+    assert!(err.to_string().contains("press stop first"), "{err}");
+    assert!(s.reset_object("cube_nope").is_err());
 }
