@@ -238,8 +238,7 @@ fn object_at<W: Write>(s: &TeachSession<W>, id: &str) -> [f64; 3] {
         .objects
         .iter()
         .find(|o| o.id == id)
-        .map(|o| o.p)
-        .unwrap_or_else(|| panic!("no {id}"))
+        .map_or_else(|| panic!("no {id}"), |o| o.p)
 }
 
 #[test]
