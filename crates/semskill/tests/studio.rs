@@ -692,6 +692,48 @@ fn follow_the_live_network(browser: &Browser, addr: SocketAddr) {
     );
 }
 
+/// The task page again, with its other sources: the teach cell now (after the reset, the
+/// cell's initial arrangement) as the initial, the goal downloaded before (`task/goal.jsonl`,
+/// listed since) as the goal; without `place` that goal has no plan, and the page says why and
+/// which skill to demonstrate.
+fn the_task_pages_other_sources_and_no_plan(browser: &Browser) {
+    browser.click("#nav-task");
+    browser.click("#init-current");
+    wait_for(
+        browser,
+        "const v = (id) => document.getElementById(id).value; return v('init-cube_yellow') === 'spot_a' && v('init-cube_red') === 'spot_b' && v('init-cube_green') === 'spot_c';",
+        "the teach cell now was not taken as the initial arrangement",
+    );
+    wait_for(
+        browser,
+        "return !!document.querySelector('#goal-scene option[value=\"task/goal.jsonl\"]');",
+        "the downloaded goal scene was never listed",
+    );
+    browser.click("#goal-scene option[value=\"task/goal.jsonl\"]");
+    browser.click("#goal-from-scene");
+    wait_for(
+        browser,
+        "const v = (id) => document.getElementById(id).value; return v('goal-cube_yellow') === 'cube_red' && v('goal-cube_green') === 'spot_a';",
+        "the goal scene was not read into the goal arrangement",
+    );
+    browser.click("#task-plan");
+    wait_for(
+        browser,
+        "const t = window.studioTask; return !t.busy && !!t.ran && t.ran.status === 'unsolvable' && !document.getElementById('task-why').hidden;",
+        "no explanation shown for a goal without place",
+    );
+    let why = browser.script("return document.getElementById('task-why').textContent;");
+    let why = why.as_str().unwrap_or_default();
+    assert!(why.starts_with("no plan: "), "{why}");
+    assert!(why.contains("place"), "which skill to demonstrate: {why}");
+    assert!(
+        why.contains("is_occupying_spot"),
+        "the planner's explanation: {why}"
+    );
+    let severe = browser.severe_console_messages();
+    assert!(severe.is_empty(), "JavaScript console errors: {severe:#?}");
+}
+
 /// The task page, after the four skills: a goal set by dragging cubes in the view, planned,
 /// run in the simulated cell with every step checked green, and the program downloaded as
 /// `semskill program` writes it.
@@ -990,8 +1032,8 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         "the reset cube was never seen back on spot a",
     );
 
-    // Delete `place` with its button: gone from the page and the library, and still gone when
-    // the studio is started again on the folder.
+    // Delete `place` with its button and undo `unstack` with the key: gone from the page and the
+    // library, and still gone when the studio is started again on the folder.
     browser.click("#nav-teach");
     browser.click("#skill-place .delete");
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -1001,6 +1043,16 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
     }
     let text = std::fs::read_to_string(dir.join("domain.pddl")).unwrap();
     assert!(!text.contains("(:action place\n"), "{text}");
+    // Undo with its key: the skill learned last (unstack) goes too.
+    t.press("u");
+    wait_for(
+        &browser,
+        "return document.querySelector('#skill-unstack') === null && document.getElementById('status').textContent === 'deleted `unstack`';",
+        "undo did not delete unstack",
+    );
+    let text = std::fs::read_to_string(dir.join("domain.pddl")).unwrap();
+    assert!(!text.contains("(:action unstack\n"), "{text}");
+    the_task_pages_other_sources_and_no_plan(&browser);
     drop(browser);
     drop(server);
     let (_again, addr) = serve(&dir, &[]);
@@ -1012,7 +1064,7 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         .iter()
         .filter_map(|s| s["name"].as_str())
         .collect();
-    assert_eq!(names, ["pick", "stack", "unstack"], "{state}");
+    assert_eq!(names, ["pick", "stack"], "{state}");
 }
 
 /// A teacher over HTTP, each move one jog to the target (the teach page's requests).

@@ -168,7 +168,8 @@ taskView.dragHandler = {
 };
 
 async function loadTask() {
-  if (task.objects.length) return;
+  // The folder's scenes listed again at each visit: a download or an upload adds some.
+  if (task.objects.length) { await loadScenes(); return; }
   const cell = (await getJson("/api/cell")).cell;
   task.cell = cell;
   task.objects = cell.objects.map((o) => o.id);
@@ -186,7 +187,7 @@ async function loadScenes() {
   for (const which of ["init", "goal"]) {
     const select = document.getElementById(`${which}-scene`);
     const chosen = select.value;
-    select.replaceChildren(...files.map((f) => element("option", {}, [f.path])));
+    select.replaceChildren(...files.map((f) => element("option", { value: f.path }, [f.path])));
     if (chosen) select.value = chosen;
   }
 }
