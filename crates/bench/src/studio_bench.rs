@@ -51,18 +51,11 @@ fn study(e: impl std::fmt::Display) -> Error {
 /// The studio as `semskill studio DIR` makes it, on the paper's cell with the embedded
 /// configuration.
 fn studio_config(dir: &Path) -> Result<studio::StudioConfig, Error> {
-    Ok(studio::StudioConfig {
-        dir: dir.to_path_buf(),
-        cell: sim::Cell::paper().map_err(study)?,
-        cell_name: "the embedded paper cell".to_string(),
-        network: semnet::NetworkConfig::default(),
-        target: robotcode::Target::Drl,
-        robot: robotcode::RobotConfig::default(),
-        plausibility: semnet::PlausibilityConfig::default(),
-        problem: semnet::ProblemConfig::default(),
-        host: "127.0.0.1".to_string(),
-        port: 0,
-    })
+    Ok(studio::StudioConfig::embedded(
+        dir.to_path_buf(),
+        sim::Cell::paper().map_err(study)?,
+        "the embedded paper cell",
+    ))
 }
 
 /// A person at the page, as requests to the studio's handler: jogs of one arrow key's step.

@@ -57,6 +57,26 @@ pub struct StudioConfig {
     pub port: u16,
 }
 
+impl StudioConfig {
+    /// A studio over `dir` on `cell` with the embedded configuration (DRL, every section's
+    /// defaults), on 127.0.0.1 at any free port: what `semskill studio DIR` makes when no
+    /// configuration file is given.
+    pub fn embedded(dir: PathBuf, cell: Cell, cell_name: impl Into<String>) -> StudioConfig {
+        StudioConfig {
+            dir,
+            cell,
+            cell_name: cell_name.into(),
+            network: semnet::NetworkConfig::default(),
+            target: robotcode::Target::Drl,
+            robot: robotcode::RobotConfig::default(),
+            plausibility: semnet::PlausibilityConfig::default(),
+            problem: semnet::ProblemConfig::default(),
+            host: "127.0.0.1".to_string(),
+            port: 0,
+        }
+    }
+}
+
 /// One reply.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Reply {

@@ -3,18 +3,11 @@
 use super::*;
 
 fn studio(dir: &std::path::Path) -> Studio {
-    let config = StudioConfig {
-        dir: dir.to_path_buf(),
-        cell: Cell::paper().expect("cell"),
-        cell_name: "the embedded paper cell".to_string(),
-        network: semnet::NetworkConfig::default(),
-        target: robotcode::Target::Drl,
-        robot: robotcode::RobotConfig::default(),
-        plausibility: semnet::PlausibilityConfig::default(),
-        problem: semnet::ProblemConfig::default(),
-        host: "127.0.0.1".to_string(),
-        port: 0,
-    };
+    let config = StudioConfig::embedded(
+        dir.to_path_buf(),
+        Cell::paper().expect("cell"),
+        "the embedded paper cell",
+    );
     Studio::new(&config).expect("studio")
 }
 
@@ -137,18 +130,7 @@ fn kitting_cell() -> Cell {
 }
 
 fn kitting_studio(dir: &std::path::Path) -> Studio {
-    let config = StudioConfig {
-        dir: dir.to_path_buf(),
-        cell: kitting_cell(),
-        cell_name: "kitting.toml".to_string(),
-        network: semnet::NetworkConfig::default(),
-        target: robotcode::Target::Drl,
-        robot: robotcode::RobotConfig::default(),
-        plausibility: semnet::PlausibilityConfig::default(),
-        problem: semnet::ProblemConfig::default(),
-        host: "127.0.0.1".to_string(),
-        port: 0,
-    };
+    let config = StudioConfig::embedded(dir.to_path_buf(), kitting_cell(), "kitting.toml");
     Studio::new(&config).expect("studio")
 }
 
