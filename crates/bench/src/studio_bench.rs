@@ -166,11 +166,15 @@ impl<'a> Teacher<'a> {
     }
 
     /// The stop button, timed on the wall clock: the reply is the state with the new skill.
-    fn stop(&mut self, expected: &str) -> Result<Duration, Error> {
+    /// The stop request alone (the park before it is not counted): its wall clock and its
+    /// thread CPU time.
+    fn stop(&mut self, expected: &str) -> Result<(Duration, Duration), Error> {
         self.act("park", json!({}))?;
+        let cpu0 = thread_cpu_time()?;
         let start = Instant::now();
         self.act("stop", json!({}))?;
         let took = start.elapsed();
+        let cpu = thread_cpu_time()? - cpu0;
         let learned = self.state["learned"]["skills"]
             .as_array()
             .is_some_and(|skills| skills.iter().any(|s| s["name"] == expected));
@@ -180,7 +184,7 @@ impl<'a> Teacher<'a> {
                 self.state["message"]
             )));
         }
-        Ok(took)
+        Ok((took, cpu))
     }
 }
 
@@ -347,9 +351,7 @@ fn stop_to_skill() -> Result<(Vec<Stop>, Duration), Error> {
     let spot_a = [0.45, -0.15, 0.0];
     let mut out = Vec::new();
     let mut timed = |t: &mut Teacher<'_>, name: &'static str| -> Result<(), Error> {
-        let c0 = thread_cpu_time()?;
-        let wall = t.stop(name)?;
-        let cpu = thread_cpu_time()? - c0;
+        let (wall, cpu) = t.stop(name)?;
         let lines = t.lines();
         // The same three files written again the same way, into another folder.
         let files: Vec<(PathBuf, Vec<u8>)> = ["domain.pddl", "skills.drl", "skills.json"]
