@@ -245,12 +245,20 @@ fn every_asset_the_page_names_is_served_by_the_studio_and_none_names_another_hos
             "ws:",
             "wss:",
             "//cdn",
-            "url(",
             "@import",
             "import(",
             "importScripts",
         ] {
             assert!(!text.contains(needle), "{name} holds {needle}");
+        }
+        // url(#id) names a marker of the page's own SVG; any other url( would fetch.
+        for (at, _) in text.match_indices("url(") {
+            let target = text[at + 4..].trim_start_matches(['"', '\'']);
+            assert!(
+                target.starts_with('#'),
+                "{name} holds url( to something other than its own fragment: {}",
+                &text[at..(at + 40).min(text.len())]
+            );
         }
     }
 }
