@@ -13,6 +13,17 @@ use std::path::Path;
 
 use common::browser::{serve as serve_with, Running};
 
+/// A workspace whose teach recording is the paper-cell example's demonstrations.
+fn taught_folder() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        common::root().join("examples/paper-cell/demonstrations.jsonl"),
+        dir.path().join("teach.jsonl"),
+    )
+    .unwrap();
+    dir
+}
+
 fn serve(dir: &Path) -> (Running, SocketAddr) {
     serve_with(dir, &[])
 }
@@ -32,12 +43,7 @@ fn post(addr: SocketAddr, path: &str, body: &Value) -> (u16, Value) {
 
 #[test]
 fn a_goal_is_planned_run_and_checked_and_no_plan_is_explained() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        common::root().join("examples/paper-cell/demonstrations.jsonl"),
-        dir.path().join("teach.jsonl"),
-    )
-    .unwrap();
+    let dir = taught_folder();
     let (_server, addr) = serve(dir.path());
 
     let (status, initial) = http(addr, "GET", "/api/task/initial", b"");
@@ -230,12 +236,7 @@ fn assert_same_program(dir: &Path, made: &Value, program: &str, extra: &[&str]) 
 
 #[test]
 fn with_target_urscript_the_studio_learns_and_programs_as_the_cli_does() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        common::root().join("examples/paper-cell/demonstrations.jsonl"),
-        dir.path().join("teach.jsonl"),
-    )
-    .unwrap();
+    let dir = taught_folder();
     let (_server, addr) = serve_with(dir.path(), &["--target", "urscript"]);
     // A jog: the studio appends to the recording; learning reads what it wrote.
     let (status, state) = post(addr, "/api/teach/jog", &json!({ "dz": 0.01 }));
@@ -319,12 +320,7 @@ fn a_configuration_the_target_cannot_express_is_refused_before_serving() {
 /// refused while it runs, and at the end the reply is `/api/task/run`'s for the same request.
 #[test]
 fn a_run_is_streamed_step_by_step_and_ends_as_the_synchronous_run() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        common::root().join("examples/paper-cell/demonstrations.jsonl"),
-        dir.path().join("teach.jsonl"),
-    )
-    .unwrap();
+    let dir = taught_folder();
     let (_server, addr) = serve(dir.path());
     let (_, initial) = http(addr, "GET", "/api/task/initial", b"");
     let init = initial["placements"].clone();
