@@ -319,30 +319,24 @@ impl Report {
             format!("{}/{}", s.executed, s.runs)
         );
         out.push('\n');
-        match &self.paper {
-            Some(paper) => {
-                let _ = writeln!(
-                    out,
-                    "planned:  {}/{} runs ({}); the paper: {}/{} ({}) {}",
-                    s.planned,
-                    s.runs,
-                    percent(s.planned, s.runs),
-                    paper.planned,
-                    paper.runs,
-                    percent(paper.planned, paper.runs),
-                    paper.note
-                );
-            }
-            None => {
-                let _ = writeln!(
-                    out,
-                    "planned:  {}/{} runs ({})",
-                    s.planned,
-                    s.runs,
-                    percent(s.planned, s.runs)
-                );
-            }
+        let _ = write!(
+            out,
+            "planned:  {}/{} runs ({})",
+            s.planned,
+            s.runs,
+            percent(s.planned, s.runs)
+        );
+        if let Some(paper) = &self.paper {
+            let _ = write!(
+                out,
+                "; the paper: {}/{} ({}) {}",
+                paper.planned,
+                paper.runs,
+                percent(paper.planned, paper.runs),
+                paper.note
+            );
         }
+        out.push('\n');
         let _ = writeln!(
             out,
             "          lost to missing skills: {} run(s) ({} of all runs); lost otherwise: {}",

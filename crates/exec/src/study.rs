@@ -27,6 +27,7 @@ use robotcode::Controller;
 use semnet::{SemanticNetwork, Snapshot, Vocabulary};
 use sim::teacher::DemoKind;
 use sim::{Arrangement, Cell, SimRobot, TeacherProfile};
+use skill::naming::base_name_of;
 use skill::{Added, Library, SegmentOptions, SkillKind};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -285,16 +286,15 @@ struct StudyProblem {
     seed_key: [u64; 2],
 }
 
-/// A problem before its PDDL: id, name, init and goal scene indices, teachers, seed key (the
-/// fields of [`StudyProblem`]).
-type ProblemSpec = (
-    String,
-    Option<String>,
-    usize,
-    usize,
-    Option<(u32, u32)>,
-    [u64; 2],
-);
+/// A problem before its PDDL is built: the fields of [`StudyProblem`] but its text and goal.
+struct ProblemSpec {
+    id: String,
+    name: Option<String>,
+    init: usize,
+    goal: usize,
+    teachers: Option<(u32, u32)>,
+    seed_key: [u64; 2],
+}
 
 /// Planning result of one run.
 struct Planned {
@@ -431,11 +431,6 @@ fn part_classes(cell: &Cell) -> Vec<String> {
     classes.sort();
     classes.dedup();
     classes
-}
-
-/// The role of a learned skill: its name's base (`pick`, `place_into_tray`).
-fn role_of(skill: &skill::Skill) -> Option<String> {
-    skill::naming::base_name_of(skill)
 }
 
 /// Learns one teacher's recording into a library and its domain and DRL module.
@@ -702,29 +697,33 @@ fn diagnose_missing(
             !t.library
                 .skills
                 .iter()
-                .any(|s| role_of(s).as_ref() == Some(r))
+                .any(|s| base_name_of(s).as_ref() == Some(r))
         })
         .filter(|r| donors.contains_key(r))
         .collect();
-    // Each candidate: the needs it stands for and the donated skills.
     let donated = |role: &str| -> Option<skill::Skill> {
         let donor = *donors.get(role)?;
         taught[donor]
             .library
             .skills
             .iter()
-            .find(|s| role_of(s).as_deref() == Some(role))
+            .find(|s| base_name_of(s).as_deref() == Some(role))
             .cloned()
     };
-    let mut candidates: Vec<(Vec<String>, Vec<skill::Skill>)> = missing
+    let mut candidates: Vec<Candidate> = missing
         .iter()
-        .map(|r| (vec![r.clone()], donated(r).into_iter().collect()))
+        .map(|r| Candidate {
+            needs: vec![r.clone()],
+            added: donated(r).into_iter().collect(),
+            beside: Vec::new(),
+        })
         .collect();
     if missing.len() > 1 {
-        candidates.push((
-            missing.clone(),
-            missing.iter().filter_map(|r| donated(r)).collect(),
-        ));
+        candidates.push(Candidate {
+            needs: missing.clone(),
+            added: missing.iter().filter_map(|r| donated(r)).collect(),
+            beside: Vec::new(),
+        });
     }
     // The kitting set: a role the library has for some part classes only, `place[cube]`,
     // with the first other teacher's skill of that role for that class.
@@ -732,8 +731,9 @@ fn diagnose_missing(
         let mut gaps: Vec<(String, skill::Skill)> = Vec::new();
         for role in diagnosed_roles(&config.cell) {
             for class in part_classes(&config.cell) {
-                let covered =
-                    |s: &skill::Skill| role_of(s).as_ref() == Some(&role) && moves_class(s, &class);
+                let covered = |s: &skill::Skill| {
+                    base_name_of(s).as_ref() == Some(&role) && moves_class(s, &class)
+                };
                 if t.library.skills.iter().any(covered) {
                     continue;
                 }
@@ -750,23 +750,31 @@ fn diagnose_missing(
                 }
             }
         }
-        candidates.extend(
-            gaps.iter()
-                .map(|(need, s)| (vec![need.clone()], vec![s.clone()])),
-        );
+        candidates.extend(gaps.iter().map(|(need, s)| Candidate {
+            needs: vec![need.clone()],
+            added: Vec::new(),
+            beside: vec![s.clone()],
+        }));
         if gaps.len() > 1 {
-            candidates.push(gaps.into_iter().unzip());
+            let (needs, beside) = gaps.into_iter().unzip();
+            candidates.push(Candidate {
+                needs,
+                added: Vec::new(),
+                beside,
+            });
         }
     }
-    for (needs, skills) in candidates {
+    for Candidate {
+        needs,
+        added,
+        beside,
+    } in candidates
+    {
         let mut library = t.library.clone();
-        for skill in skills {
-            if skill.name.contains("_lent_") {
-                library.skills.push(skill);
-            } else {
-                library.add(skill);
-            }
+        for skill in added {
+            library.add(skill);
         }
+        library.skills.extend(beside);
         let domain = skill::domain::domain_from_library_with(
             &library,
             &t.vocabulary,
@@ -783,6 +791,16 @@ fn diagnose_missing(
         }
     }
     Ok(Vec::new())
+}
+
+/// Skills lent to a library to see whether they make a problem solvable, and the needs they
+/// stand for.
+struct Candidate {
+    needs: Vec<String>,
+    /// Added as a learned skill would be (merged or pruned against the library's own).
+    added: Vec<skill::Skill>,
+    /// Put beside the library's skills as they are.
+    beside: Vec<skill::Skill>,
 }
 
 /// Runs the whole study; `progress` hears about every finished item of every phase.
@@ -864,7 +882,14 @@ pub fn run_study(
                     }
                     let (a, b) = (ti.profile.number, tj.profile.number);
                     let key = [u64::from(a), u64::from(b)];
-                    pairs.push((format!("{a}_{b}"), None, i, j, Some((a, b)), key));
+                    pairs.push(ProblemSpec {
+                        id: format!("{a}_{b}"),
+                        name: None,
+                        init: i,
+                        goal: j,
+                        teachers: Some((a, b)),
+                        seed_key: key,
+                    });
                 }
             }
         }
@@ -890,7 +915,14 @@ pub fn run_study(
                 let init = scene_of(start_name, &p.initial);
                 let goal = scene_of(goal_name, &p.goal);
                 let id = sensing::ids::safe_identifier(&p.name.replace(' ', "_"));
-                pairs.push((id, Some(p.name), init, goal, None, [1000, index as u64]));
+                pairs.push(ProblemSpec {
+                    id,
+                    name: Some(p.name),
+                    init,
+                    goal,
+                    teachers: None,
+                    seed_key: [1000, index as u64],
+                });
             }
         }
     }
@@ -916,7 +948,15 @@ pub fn run_study(
     let snapshots: Vec<&Snapshot> = scenes.iter().map(|s| &s.snapshot).collect();
     let reference = reference_domain(&vocabulary, &snapshots)?;
     let mut problems = Vec::new();
-    for (id, name, init, goal, teachers, seed_key) in pairs {
+    for ProblemSpec {
+        id,
+        name,
+        init,
+        goal,
+        teachers,
+        seed_key,
+    } in pairs
+    {
         let built = skill::problem_from_scenes(
             &scenes[init].snapshot,
             &scenes[goal].snapshot,
@@ -952,7 +992,7 @@ pub fn run_study(
     let mut donors: BTreeMap<String, usize> = BTreeMap::new();
     for (index, t) in taught.iter().enumerate() {
         for s in &t.library.skills {
-            if let Some(role) = role_of(s) {
+            if let Some(role) = base_name_of(s) {
                 donors.entry(role).or_insert(index);
             }
         }

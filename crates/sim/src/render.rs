@@ -809,29 +809,26 @@ impl Renderer {
             materials.push(Material::Flat(0.55 + 0.1 * (k % 3) as f64));
             let material = materials.len() - 1;
             let class = self.cell.class_of(id);
+            let cavity = class.and_then(|c| c.container.as_ref());
             let shape = class.map_or(crate::cell::ShapeConfig::Box, |c| c.shape);
-            if let Some(cavity) = class.and_then(|c| c.container.as_ref()) {
-                // An open box: outer sides and bottom, the rim, the inner walls (the floor is
-                // the marker's label).
-                boxed(pose, size, |face, corners| {
-                    if face != 4 {
-                        push(corners, UNIT, material, 0, quads);
-                    }
-                });
-                tray(pose, size, cavity, |corners| {
-                    push(corners, UNIT, material, 0, quads);
-                });
-            } else if shape == crate::cell::ShapeConfig::Cylinder {
+            if cavity.is_none() && shape == crate::cell::ShapeConfig::Cylinder {
                 // The side and the bottom (the top is the marker's label).
                 cylinder(pose, size, CYLINDER_SEGMENTS, |corners| {
                     push(corners, UNIT, material, 0, quads);
                 });
             } else {
+                // A box's sides and bottom (its top is the marker's label); a container's are
+                // its outer ones, with its rim and inner walls (its floor is the label).
                 boxed(pose, size, |face, corners| {
                     if face != 4 {
                         push(corners, UNIT, material, 0, quads);
                     }
                 });
+                if let Some(cavity) = cavity {
+                    tray(pose, size, cavity, |corners| {
+                        push(corners, UNIT, material, 0, quads);
+                    });
+                }
             }
         }
 

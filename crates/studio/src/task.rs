@@ -651,16 +651,15 @@ pub fn scene_arrangement(name: &str, text: &str, context: &Context<'_>) -> Resul
 /// the time, the gripper's pose and state, and each object where the camera last saw it (an
 /// object hidden in a frame stays where it was seen).
 pub(crate) fn replay(frames: &[sensing::Frame]) -> Value {
-    let mut seen = BTreeMap::new();
+    let mut replay = ReplayFrames::default();
     let mut out = Vec::new();
     for (i, frame) in frames.iter().enumerate() {
-        for o in &frame.objects {
-            seen.insert(o.id.clone(), geom::pq_from_pose(&o.world_from_object));
+        match replay.push(frame) {
+            Some(value) => out.push(value),
+            // The last frame always: the run's end as it was seen.
+            None if i + 1 == frames.len() => out.push(replay_frame(frame, &replay.seen)),
+            None => {}
         }
-        if i % 3 != 0 && i + 1 != frames.len() {
-            continue;
-        }
-        out.push(replay_frame(frame, &seen));
     }
     json!(out)
 }
