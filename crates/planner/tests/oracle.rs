@@ -158,3 +158,15 @@ fn fixed_seeds_agree_with_costs() {
     }
     assert!(differ >= 20, "costs differ from lengths on {differ} tasks");
 }
+
+/// Seeds the random property once failed on, kept so that they are checked on every run.
+/// 8687485814001145861: h_max counted a zero-cost operator as a step, so A* with it returned
+/// a plan of cost 6 where one of cost 5 exists.
+const REGRESSION_SEEDS_WITH_COSTS: &[u64] = &[8687485814001145861];
+
+#[test]
+fn seeds_that_once_failed_agree_with_costs() {
+    for &seed in REGRESSION_SEEDS_WITH_COSTS {
+        check_costs(seed).unwrap_or_else(|e| panic!("{e}"));
+    }
+}

@@ -37,7 +37,7 @@ pub enum HeuristicKind {
     Ff,
     /// `add`: h_add.
     Add,
-    /// `hmax`: h_max (admissible).
+    /// `hmax`: h_max over the operators' costs (admissible).
     Max,
     /// `lmcut`: LM-cut (admissible).
     LmCut,
@@ -71,7 +71,10 @@ impl HeuristicKind {
         match self {
             HeuristicKind::Ff => Box::new(RelaxedHeuristic::new(task, RelaxedKind::Ff)),
             HeuristicKind::Add => Box::new(RelaxedHeuristic::new(task, RelaxedKind::Add)),
-            HeuristicKind::Max => Box::new(RelaxedHeuristic::new(task, RelaxedKind::Max)),
+            HeuristicKind::Max => Box::new(RelaxedHeuristic::with_operator_costs(
+                task,
+                RelaxedKind::Max,
+            )),
             HeuristicKind::LmCut => Box::new(LmCut::new(task)),
             HeuristicKind::Blind => Box::new(Blind::new(task)),
         }

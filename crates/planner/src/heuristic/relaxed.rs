@@ -57,7 +57,8 @@ pub struct RelaxedHeuristic<'t> {
     /// Per relaxed operator: its preconditions not yet reached and its cost so far, side by
     /// side (one cache line for both, touched together for every precondition reached).
     ops: Vec<OpProgress>,
-    /// What reaching through each operator adds to a fact's cost: 1 (unit), or its cost + 1.
+    /// What reaching through each operator adds to a fact's cost: 1 (unit), its cost, or its
+    /// cost + 1; 0 for axioms.
     weight: Vec<u32>,
     /// Bucket queue on integer costs (unit operator costs): bucket c holds facts at cost c.
     buckets: Vec<Vec<FactId>>,
@@ -147,21 +148,32 @@ impl<'t> RelaxedHeuristic<'t> {
     /// The same heuristic over each operator's cost + 1 (LAMA's `plusone` costs: costs
     /// count, and zero-cost operators still cost a step).
     pub fn plus_one(task: &'t Task, kind: RelaxedKind) -> RelaxedHeuristic<'t> {
-        let mut h = RelaxedHeuristic::new(task, kind);
-        h.weight = h
+        RelaxedHeuristic::new(task, kind).reweighted(|cost| cost.saturating_add(1))
+    }
+
+    /// The same heuristic over the operators' own costs. h_max must be built so to be
+    /// admissible: over unit costs it counts a zero-cost operator as a step, and so
+    /// overestimates the cheapest plan of a task with free operators.
+    pub fn with_operator_costs(task: &'t Task, kind: RelaxedKind) -> RelaxedHeuristic<'t> {
+        RelaxedHeuristic::new(task, kind).reweighted(|cost| cost)
+    }
+
+    /// Each task operator's weight from its cost by `weight_of`; axioms stay free.
+    fn reweighted(mut self, weight_of: impl Fn(u32) -> u32) -> RelaxedHeuristic<'t> {
+        self.weight = self
             .task
             .operators
             .iter()
-            .zip(h.weight.iter())
+            .zip(self.weight.iter())
             .map(|(o, &w)| {
                 if w == 0 {
                     0
                 } else {
-                    o.cost.saturating_add(1).min(MAX_COST)
+                    weight_of(o.cost).min(MAX_COST)
                 }
             })
             .collect();
-        h
+        self
     }
 
     #[inline]
@@ -221,8 +233,9 @@ impl<'t> RelaxedHeuristic<'t> {
         if goals_left == 0 {
             return true;
         }
-        // Buckets are processed in insertion (FIFO) order; pushes always go to later buckets
-        // (costs are at least 1), so a bucket does not grow while it is being read.
+        // Buckets are processed in insertion (FIFO) order. A free operator (an axiom, or one
+        // of cost 0 under `with_operator_costs`) pushes into the bucket being read, which is
+        // read by index, so what it adds is still taken in this pass.
         let mut cur = 0usize;
         let mut pos = 0usize;
         while cur < self.buckets.len() {
