@@ -227,7 +227,7 @@ fn leaf_differences(path: &str, a: &OrderedJson, b: &OrderedJson, out: &mut Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use robotcode::drl::Valve;
+    use robotcode::Valve;
 
     fn json(text: &str) -> OrderedJson {
         serde_json::from_str(text).expect("JSON")

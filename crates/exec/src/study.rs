@@ -171,20 +171,20 @@ fn teachers_error(teachers: usize, set: StudySet) -> Error {
 }
 
 /// `monostable on flange output 1 (ON closes), settle 0.5 s`, for messages.
-fn describe_wiring(w: &robotcode::drl::GripperWiring) -> String {
+fn describe_wiring(w: &robotcode::GripperWiring) -> String {
     let bank = if w.tool_output {
         "flange"
     } else {
         "control-box"
     };
     match w.valve {
-        robotcode::drl::Valve::Monostable => format!(
+        robotcode::Valve::Monostable => format!(
             "monostable on {bank} output {} ({} closes), settle {} s",
             w.output,
             if w.close_when_on { "ON" } else { "OFF" },
             w.settle_s
         ),
-        robotcode::drl::Valve::Bistable => {
+        robotcode::Valve::Bistable => {
             format!(
             "bistable on {bank} outputs {} (close) and {} (open), {} pulses of {} s, settle {} s",
             w.output,

@@ -5,11 +5,10 @@
 //! pose, gripper wiring with outputs numbered from 1); each writes them in its own units and
 //! numbering and refuses what its language cannot express before any text exists.
 
-use crate::drl::config::{OutputBanks, DRL_BANKS};
 use crate::drl::interp::RunStats;
-use crate::drl::TaskHeader;
+use crate::drl::{TaskHeader, DRL_BANKS};
 use crate::ir::{SkillProgram, TaskCall};
-use crate::{Controller, DrlConfig, Error};
+use crate::{Controller, DrlConfig, Error, GripperWiring, OutputBanks};
 
 /// The robot configuration every backend reads (the `[target.NAME]` section; `[drl]` is the
 /// alias of `[target.drl]`).
@@ -310,7 +309,7 @@ impl Target {
     pub fn run(
         self,
         code: &Code,
-        io: &crate::drl::GripperWiring,
+        io: &GripperWiring,
         controller: &mut dyn Controller,
     ) -> Result<RunStats, Error> {
         match self {

@@ -7,7 +7,8 @@
 use std::path::PathBuf;
 
 use geom::{pose_from_posx, Pose};
-use robotcode::drl::{emit_module, emit_task_program, interp, DrlConfig, Valve};
+use robotcode::drl::{emit_module, emit_task_program, interp, DrlConfig};
+use robotcode::Valve;
 use robotcode::{
     ControllerEvent, ProgramFrame, ProgramWaypoint, RecordingController, RobotConfig, SkillProgram,
     Target, TaskCall,

@@ -6,7 +6,7 @@
 
 use crate::Error;
 use geom::Pose;
-use robotcode::drl::GripperWiring;
+use robotcode::GripperWiring;
 use sensing::noise::{Camera, CameraNoise};
 use sensing::{ClassDecl, Header, SpotDecl};
 use serde::{Deserialize, Serialize};
@@ -106,9 +106,10 @@ pub struct GripperConfig {
     /// camera the markers it hovers over (docs/robot-conventions.md §8: "systematic occlusion while
     /// the gripper holds the object or the arm passes in front").
     pub housing_m: [f64; 3],
-    /// Which digital output(s) drive the valve: robotcode's DRL wiring, so that the simulator
-    /// and the code generator read the same section (default: flange output 1, ON = close,
-    /// monostable).
+    /// Which digital output(s) drive the valve: robotcode's gripper wiring, so that the
+    /// simulator and the code generator read the same section (default: flange output 1,
+    /// ON = close, monostable). Its outputs are a Doosan controller's (flange 1…6, control
+    /// box 1…16).
     #[serde(default)]
     pub wiring: GripperWiring,
 }
@@ -681,7 +682,7 @@ fn validate(c: &CellConfig) -> Result<(), (String, String)> {
         ));
     }
     g.wiring
-        .validate()
+        .validate_within(&robotcode::drl::DRL_BANKS)
         .map_err(|e| ("gripper.wiring".to_string(), e.to_string()))?;
     let mut ids = BTreeSet::new();
     ids.insert(g.id.clone());

@@ -1,5 +1,5 @@
 //! Site configuration of the DRL backend: speeds, accelerations, transit height and the
-//! gripper's wiring.
+//! gripper's wiring (the type every backend shares, [`crate::GripperWiring`]).
 //!
 //! Defaults are the paper's cell: a Camozzi pneumatic parallel gripper behind a monostable
 //! valve on flange (tool) digital output 1, output ON closes, 0.5 s settle time, moderate
@@ -10,12 +10,9 @@
 use diag::{Defaults, FieldError};
 use serde::{Deserialize, Serialize};
 
+use crate::gripper::{GripperWiring, OutputBanks};
 use crate::limits::{describe, describe_m, Reach, RobotModel};
 use crate::Error;
-
-/// Longest accepted gripper settle or pulse time, s: a valve switching takes well under a
-/// second, and a bound keeps absurd numbers out of the generated `wait` calls.
-pub const MAX_GRIPPER_TIME_S: f64 = 60.0;
 
 /// Largest accepted angle of the park pose, degrees: posx angles lie within ±360°.
 pub const MAX_PARK_ANGLE_DEG: f64 = 360.0;
@@ -44,7 +41,7 @@ static DRL: Defaults<DrlConfig> = Defaults::new("robotcode/config/drl.toml", || 
 macro_rules! defaults_from_file {
     ($($name:ident: $ty:ty = $($path:ident).+;)*) => {
         $(
-            pub(super) fn $name() -> $ty {
+            pub(crate) fn $name() -> $ty {
                 DRL.get(stringify!($($path).+)).$($path).+.clone()
             }
         )*
@@ -52,7 +49,7 @@ macro_rules! defaults_from_file {
 }
 
 mod default {
-    use super::{Valve, DRL};
+    use super::DRL;
     defaults_from_file! {
         linear_speed_mm_s: f64 = linear_speed_mm_s;
         angular_speed_deg_s: f64 = angular_speed_deg_s;
@@ -61,6 +58,15 @@ mod default {
         transit_height_mm: f64 = transit_height_mm;
         robot: String = robot;
         robot_base_mm: [f64; 3] = robot_base_mm;
+    }
+}
+
+/// The serde defaults of [`GripperWiring`]'s fields: the `[drl.gripper]` section, every
+/// language's default wiring.
+pub(crate) mod gripper_default {
+    use super::DRL;
+    use crate::Valve;
+    defaults_from_file! {
         tool_output: bool = gripper.tool_output;
         output: u8 = gripper.output;
         close_when_on: bool = gripper.close_when_on;
@@ -75,22 +81,6 @@ mod default {
 pub const TOOL_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=6;
 /// Control-box digital outputs of a Doosan controller: 1…16.
 pub const BOX_OUTPUTS: std::ops::RangeInclusive<u8> = 1..=16;
-
-/// The digital outputs a robot language can address, numbered from 1 in the configuration
-/// (each backend writes its own numbering: URScript counts from 0).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct OutputBanks {
-    /// The language, for messages (`URScript`).
-    pub language: &'static str,
-    /// Flange (tool) outputs, 1-based; empty when the language has none.
-    pub tool: std::ops::RangeInclusive<u8>,
-    /// What the flange outputs are called in messages.
-    pub tool_name: &'static str,
-    /// Control-box (cabinet) outputs, 1-based.
-    pub cabinet: std::ops::RangeInclusive<u8>,
-    /// What the cabinet outputs are called in messages.
-    pub cabinet_name: &'static str,
-}
 
 /// A Doosan controller's outputs.
 pub const DRL_BANKS: OutputBanks = OutputBanks {
@@ -145,46 +135,6 @@ pub struct DrlConfig {
     pub robot_base_mm: [f64; 3],
 }
 
-/// The solenoid valve in front of a pneumatic gripper.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Valve {
-    /// One coil, one output: the output level holds the gripper closed or open.
-    Monostable,
-    /// Two coils, two outputs: a pulse on `output` closes, a pulse on `open_output` opens.
-    Bistable,
-}
-
-/// Gripper wiring: which digital output(s), polarity, valve type and settle time.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GripperWiring {
-    /// True: flange output (`set_tool_digital_output`, 1…6); false: control-box output
-    /// (`set_digital_output`, 1…16). Default true.
-    #[serde(default = "default::tool_output")]
-    pub tool_output: bool,
-    /// Output index: the valve's output (monostable) or the close coil's output (bistable).
-    /// Default 1.
-    #[serde(default = "default::output")]
-    pub output: u8,
-    /// Monostable: true when ON closes the gripper (false: ON opens). Bistable: true when the
-    /// coils are pulsed active-high (ON, wait, OFF), false for active-low. Default true.
-    #[serde(default = "default::close_when_on")]
-    pub close_when_on: bool,
-    /// Valve type. Default monostable.
-    #[serde(default = "default::valve")]
-    pub valve: Valve,
-    /// Bistable only: output index of the open coil (must differ from `output`). Default 2.
-    #[serde(default = "default::open_output")]
-    pub open_output: u8,
-    /// Bistable only: length of a coil pulse, s (> 0). Default 0.1.
-    #[serde(default = "default::pulse_s")]
-    pub pulse_s: f64,
-    /// Time for the jaws to open or close after the valve switches, s (≥ 0). Default 0.5.
-    #[serde(default = "default::settle_s")]
-    pub settle_s: f64,
-}
-
 impl Default for DrlConfig {
     /// The embedded `config/drl.toml`.
     fn default() -> Self {
@@ -193,6 +143,7 @@ impl Default for DrlConfig {
 }
 
 impl Default for GripperWiring {
+    /// The embedded `config/drl.toml`'s `[drl.gripper]`: the paper's cell, in every language.
     fn default() -> Self {
         DRL.get("gripper").gripper.clone()
     }
@@ -261,7 +212,7 @@ impl DrlConfig {
     /// do, naming the field on error (another language's ranges: `Target::validate`).
     pub fn validate(&self) -> Result<(), Error> {
         self.validate_motion()?;
-        self.gripper.validate()
+        self.gripper.validate_within(&DRL_BANKS)
     }
 
     /// [`Self::validate`] without the gripper's output numbering, which is each language's
@@ -380,84 +331,6 @@ impl DrlConfig {
                         describe_m(distance),
                         model.name,
                         describe_m(model.reach_m)
-                    ),
-                ));
-            }
-        }
-        Ok(())
-    }
-}
-
-impl GripperWiring {
-    /// The valid output indices for the configured output bank.
-    pub fn output_range(&self) -> std::ops::RangeInclusive<u8> {
-        if self.tool_output {
-            TOOL_OUTPUTS
-        } else {
-            BOX_OUTPUTS
-        }
-    }
-
-    fn check_index(&self, field: &str, index: u8, banks: &OutputBanks) -> Result<(), Error> {
-        let (range, bank) = if self.tool_output {
-            (&banks.tool, banks.tool_name)
-        } else {
-            (&banks.cabinet, banks.cabinet_name)
-        };
-        if range.contains(&index) {
-            Ok(())
-        } else if range.is_empty() {
-            Err(config_error(
-                "gripper.tool_output",
-                format!("{} has no {bank}: set tool_output = false", banks.language),
-            ))
-        } else {
-            Err(config_error(
-                &format!("gripper.{field}"),
-                format!(
-                    "{bank} are numbered {}..={}, got {index}",
-                    range.start(),
-                    range.end()
-                ),
-            ))
-        }
-    }
-
-    /// Checks output indices (a Doosan controller's), pulse and settle times.
-    pub fn validate(&self) -> Result<(), Error> {
-        self.validate_within(&DRL_BANKS)
-    }
-
-    /// Checks output indices against `banks` (one robot language's), pulse and settle times.
-    pub fn validate_within(&self, banks: &OutputBanks) -> Result<(), Error> {
-        self.check_index("output", self.output, banks)?;
-        if !(self.settle_s.is_finite() && (0.0..=MAX_GRIPPER_TIME_S).contains(&self.settle_s)) {
-            return Err(config_error(
-                "gripper.settle_s",
-                format!(
-                    "must be a finite number between 0 and {MAX_GRIPPER_TIME_S} s, got {}",
-                    describe(self.settle_s)
-                ),
-            ));
-        }
-        if self.valve == Valve::Bistable {
-            self.check_index("open_output", self.open_output, banks)?;
-            if self.open_output == self.output {
-                return Err(config_error(
-                    "gripper.open_output",
-                    format!(
-                        "a bistable valve needs two different outputs, both are {}",
-                        self.output
-                    ),
-                ));
-            }
-            positive("gripper.pulse_s", self.pulse_s, "s")?;
-            if self.pulse_s > MAX_GRIPPER_TIME_S {
-                return Err(config_error(
-                    "gripper.pulse_s",
-                    format!(
-                        "must be at most {MAX_GRIPPER_TIME_S} s, got {}",
-                        describe(self.pulse_s)
                     ),
                 ));
             }

@@ -20,11 +20,11 @@ use std::fmt::Write as _;
 
 use geom::Pose;
 
-pub use config::{DrlConfig, GripperWiring, Valve};
+pub use config::{DrlConfig, DRL_BANKS};
 
 use crate::ident::check_emittable_name;
 use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
-use crate::Error;
+use crate::{Error, Valve};
 use geom::posx_from_pose;
 
 /// Module-level variable holding the one user coordinate id (upper case: cannot collide with

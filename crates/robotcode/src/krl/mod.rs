@@ -19,8 +19,8 @@ use std::fmt::Write as _;
 
 use geom::{kuka_from_pose, Pose};
 
-use crate::drl::config::{OutputBanks, Valve};
 use crate::drl::TaskHeader;
+use crate::gripper::{OutputBanks, Valve};
 use crate::ir::{GripperCommand, ProgramFrame, SkillProgram, Step, TaskCall};
 use crate::target::{Code, CodeFile, RobotConfig, Target};
 use crate::Error;

@@ -1,6 +1,7 @@
 //! Unit tests of `drl/config`, beside the code they test.
 
 use super::*;
+use crate::Valve;
 
 #[test]
 fn defaults_are_the_embedded_file_every_key_set() {

@@ -602,7 +602,7 @@ proptest::proptest! {
         config.gripper.output = output;
         config.gripper.open_output = (output - 1 + open_offset) % 6 + 1;
         config.gripper.close_when_on = close_when_on;
-        config.gripper.valve = if bistable { crate::drl::Valve::Bistable } else { crate::drl::Valve::Monostable };
+        config.gripper.valve = if bistable { crate::Valve::Bistable } else { crate::Valve::Monostable };
         config.gripper.settle_s = settle;
         config.gripper.pulse_s = pulse;
         config.linear_speed_mm_s = speed;
