@@ -67,6 +67,20 @@ pub fn to_svg(snapshot: &Snapshot) -> String {
 /// [`to_svg`] with the objects drawn by their class's shape (a recording header's `classes`):
 /// cylinders as cylinders, containers as open boxes around what is inside them.
 pub fn to_svg_with_classes(snapshot: &Snapshot, classes: &BTreeMap<String, ClassDecl>) -> String {
+    to_svg_with_id_prefix(snapshot, classes, "")
+}
+
+/// [`to_svg_with_classes`] with `id_prefix` before every id the document defines (its
+/// arrowhead marker, `arrow`) and every `url(#…)` naming one: two drawings inlined in one HTML
+/// page need ids of their own, for `url(#…)` finds the first element of that id in the page.
+/// The prefix is XML-escaped but otherwise used as given: keep to letters, digits, `-` and `_`
+/// for a valid id. An empty prefix gives [`to_svg_with_classes`]'s bytes.
+pub fn to_svg_with_id_prefix(
+    snapshot: &Snapshot,
+    classes: &BTreeMap<String, ClassDecl>,
+    id_prefix: &str,
+) -> String {
+    let arrow = format!("{}arrow", escape(id_prefix));
     let labels = labels(snapshot);
     let max_lines = labels.values().map(Vec::len).max().unwrap_or(1);
     let max_chars = labels
@@ -135,10 +149,11 @@ pub fn to_svg_with_classes(snapshot: &Snapshot, classes: &BTreeMap<String, Class
         h = num(height)
     );
     out.push_str("<title>semantic network</title>\n");
-    out.push_str(
-        "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" \
+    let _ = writeln!(
+        out,
+        "<defs><marker id=\"{arrow}\" viewBox=\"0 0 10 10\" refX=\"10\" refY=\"5\" \
          markerWidth=\"8\" markerHeight=\"8\" orient=\"auto-start-reverse\">\
-         <path d=\"M0,0 L10,5 L0,10 z\" fill=\"#333333\"/></marker></defs>\n",
+         <path d=\"M0,0 L10,5 L0,10 z\" fill=\"#333333\"/></marker></defs>",
     );
     out.push_str("<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n");
     // The table under the spots.
@@ -174,7 +189,7 @@ pub fn to_svg_with_classes(snapshot: &Snapshot, classes: &BTreeMap<String, Class
             (t.to.as_str(), t.from.as_str())
         };
         let nth = between.entry(pair).or_insert(0);
-        draw_arc(&mut out, t, from, to, node_w, node_h, *nth);
+        draw_arc(&mut out, t, (from, to), (node_w, node_h), *nth, &arrow);
         *nth += 1;
     }
     out.push_str("</svg>\n");
@@ -487,7 +502,15 @@ fn draw_node(out: &mut String, p: &Placed, w: f64, h: f64) {
     out.push_str("</text></g>\n");
 }
 
-fn draw_arc(out: &mut String, t: &Triplet, from: &Placed, to: &Placed, w: f64, h: f64, nth: usize) {
+/// One arc, its line ending in the marker of id `arrow`.
+fn draw_arc(
+    out: &mut String,
+    t: &Triplet,
+    (from, to): (&Placed, &Placed),
+    (w, h): (f64, f64),
+    nth: usize,
+    arrow: &str,
+) {
     let (dx, dy) = (to.x - from.x, to.y - from.y);
     // From the border of one box to the border of the other, along the line between centres.
     let clip = |sign: f64| -> (f64, f64) {
@@ -513,7 +536,7 @@ fn draw_arc(out: &mut String, t: &Triplet, from: &Placed, to: &Placed, w: f64, h
         out,
         "<g class=\"edge\" data-from=\"{from_id}\" data-to=\"{to_id}\" data-predicate=\"{predicate}\">\
          <title>{predicate}({from_id}, {to_id})</title>\
-         <line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#333333\" stroke-width=\"1.5\" marker-end=\"url(#arrow)\"/>\
+         <line x1=\"{}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"#333333\" stroke-width=\"1.5\" marker-end=\"url(#{arrow})\"/>\
          <text x=\"{}\" y=\"{}\" font-size=\"11\" fill=\"#333333\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\">{predicate}</text></g>",
         num(x1),
         num(y1),

@@ -15,34 +15,43 @@ const $ = (id) => document.getElementById(id);
 const view = new CellView($("view"));
 studio.view = view;
 
-// The live network as a graph (nodes and labelled edges, drawn by the server as `semskill graph
-// --svg` draws it), fetched again whenever the live triplets change: one fetch at a time, and
-// one more when they changed during it. The network page's *live* view shows the same drawing
-// (studio.afterRender).
-const liveGraph = { busy: false, stale: false, svg: "", fetched: 0 };
-studio.liveGraph = liveGraph;
-async function refreshLiveGraph() {
-  liveGraph.stale = true;
-  if (liveGraph.busy) return;
-  liveGraph.busy = true;
-  try {
-    while (liveGraph.stale) {
-      liveGraph.stale = false;
-      const response = await fetch("/api/graph.svg", { cache: "no-store" });
-      if (!response.ok) break;
-      liveGraph.svg = await response.text();
-      liveGraph.fetched += 1;
-      // Its arrowhead renamed: the network page's drawing has one of the same id, and an id
-      // must be unique for url(#…) to find the marker of its own drawing.
-      $("live-graph").innerHTML = liveGraph.svg.replaceAll('id="arrow"', 'id="live-arrow"').replaceAll("url(#arrow)", "url(#live-arrow)");
-      if (studio.afterRender) studio.afterRender();
+// A drawing of the live network (nodes and labelled edges, drawn by the server as `semskill graph
+// --svg` draws it), fetched again on refresh(): one fetch at a time, and one more when asked
+// during it. Each drawing inlined in the page asks for ids of its own (`id_prefix`): url(#…)
+// finds the first element of an id in the page, so a shared marker id would point one
+// drawing's arrowheads at the other's (hidden) marker.
+function liveDrawing(idPrefix, show) {
+  const drawing = { busy: false, stale: false, svg: "", fetched: 0 };
+  drawing.refresh = async () => {
+    drawing.stale = true;
+    if (drawing.busy) return;
+    drawing.busy = true;
+    try {
+      while (drawing.stale) {
+        drawing.stale = false;
+        const response = await fetch(`/api/graph.svg?id_prefix=${idPrefix}`, { cache: "no-store" });
+        if (!response.ok) break;
+        drawing.svg = await response.text();
+        drawing.fetched += 1;
+        show(drawing.svg);
+      }
+    } catch (e) {
+      showError(`the studio server does not answer (${e})`);
+    } finally {
+      drawing.busy = false;
     }
-  } catch (e) {
-    showError(`the studio server does not answer (${e})`);
-  } finally {
-    liveGraph.busy = false;
-  }
+  };
+  return drawing;
 }
+
+// The teach page's live graph, fetched again whenever the live triplets change. The network
+// page's *live* view follows it with a drawing of its own (studio.afterRender).
+const liveGraph = liveDrawing("live-", (svg) => {
+  $("live-graph").innerHTML = svg;
+  if (studio.afterRender) studio.afterRender();
+});
+studio.liveGraph = liveGraph;
+const refreshLiveGraph = () => liveGraph.refresh();
 
 function showError(message) {
   const box = $("error");

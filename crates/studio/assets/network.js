@@ -3,7 +3,7 @@
 // and the network drawing to that frame. "live" shows the teach session's network now, and follows it.
 "use strict";
 
-const net = { timeline: null, index: 0, shown: -1, live: false, liveSvg: null, asked: 0 };
+const net = { timeline: null, index: 0, shown: -1, live: false, liveFor: -1, asked: 0 };
 window.studioNetwork = net;
 const netView = new CellView(document.getElementById("net-view"));
 net.view = netView;
@@ -126,13 +126,16 @@ document.getElementById("timeline").addEventListener("click", (e) => {
   scrubTo(index);
 });
 // *live*: the teach session's network now, followed as it changes (teaching in another tab,
-// or by a script): the teach page's live graph and state, shown here after each of their updates.
+// or by a script): the teach page's state, and a drawing of the live network of this page's
+// own (its ids apart from the teach page's), fetched again whenever the teach page's was.
+const netLive = liveDrawing("net-live-", (svg) => {
+  if (net.live) document.getElementById("net-graph").innerHTML = svg;
+});
 function showLive() {
   if (!net.live) return;
-  const graph = document.getElementById("net-graph");
-  if (net.liveSvg !== studio.liveGraph.svg) {
-    net.liveSvg = studio.liveGraph.svg;
-    graph.innerHTML = net.liveSvg;
+  if (net.liveFor !== studio.liveGraph.fetched) {
+    net.liveFor = studio.liveGraph.fetched;
+    netLive.refresh();
   }
   netView.cell = studio.cell;
   netView.state = studio.state && studio.state.teach;
@@ -141,7 +144,7 @@ function showLive() {
 studio.afterRender = showLive;
 document.getElementById("net-live").addEventListener("click", () => {
   net.live = true;
-  net.liveSvg = null;
+  net.liveFor = -1;
   // The triplets the page has not seen change since the last fetch: fetched again.
   refreshLiveGraph();
   showLive();

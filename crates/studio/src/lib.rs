@@ -7,15 +7,15 @@
 //! (`http`: a thread per connection, `httparse`) calls it; the page polls `/api/state` for live updates.
 //!
 //! Endpoints (docs/studio.md): `GET /` and `/assets/…` (the embedded page), `GET /api/cell`,
-//! `GET /api/state`, `GET /api/graph.svg` (the live network), `GET /api/timeline?recording=PATH`,
-//! `GET /api/frame?recording=PATH&index=N` (scrubbing), `GET /api/files`, `GET /files/PATH`
-//! (DIR only), `POST /api/task/plan`, `/api/task/run`, `/api/task/program`, `POST
-//! /api/task/start` and `GET /api/task/progress?since=N` (the run streamed to the task page),
-//! `POST /api/teach/ACTION`, `POST /api/upload?name=NAME` (a recording, checked by
-//! the recording reader), `POST /api/study/start`, `GET /api/study/progress`, `/api/study/runs`
-//! and `/api/study/run?teacher=N&problem=I_J` (the study page, `study`), and for `semskill bench studio` only `POST
-//! /api/bench/render` (the page's redraw rate, accepted when [`Studio::accept_bench_reports`]
-//! was called).
+//! `GET /api/state`, `GET /api/graph.svg?id_prefix=P` (the live network, its ids prefixed),
+//! `GET /api/timeline?recording=PATH`, `GET /api/frame?recording=PATH&index=N` (scrubbing),
+//! `GET /api/files`, `GET /files/PATH` (DIR only), `POST /api/task/plan`, `/api/task/run`,
+//! `/api/task/program`, `POST /api/task/start` and `GET /api/task/progress?since=N` (the run
+//! streamed to the task page), `POST /api/teach/ACTION`, `POST /api/upload?name=NAME` (a
+//! recording, checked by the recording reader), `POST /api/study/start`, `GET
+//! /api/study/progress`, `/api/study/runs` and `/api/study/run?teacher=N&problem=I_J` (the study
+//! page, `study`), and for `semskill bench studio` only `POST /api/bench/render` (the page's
+//! redraw rate, accepted when [`Studio::accept_bench_reports`] was called).
 
 pub mod error;
 pub mod files;
@@ -257,18 +257,7 @@ impl Studio {
                 Reply::json(200, &json!({ "files": self.workspace.list(10_000) }))
             }
             ("POST", "/api/upload") => self.upload(query, body),
-            ("GET", "/api/graph.svg") => match &self.lock().session {
-                Some(s) => Reply {
-                    status: 200,
-                    content_type: "image/svg+xml",
-                    body: semnet::svg::to_svg_with_classes(
-                        &s.snapshot(),
-                        &self.cell.header().classes,
-                    )
-                    .into_bytes(),
-                },
-                None => Reply::error(409, "teaching is unavailable: no live network"),
-            },
+            ("GET", "/api/graph.svg") => self.live_graph(query),
             ("GET", "/api/timeline") => self.timeline(query),
             ("GET", "/api/task/initial") => Reply::json(
                 200,
@@ -324,6 +313,34 @@ impl Studio {
                 | "/api/study/run",
             ) => Reply::error(405, format!("{method} {path}: method not allowed")),
             _ => Reply::error(404, format!("{path}: no such page or endpoint")),
+        }
+    }
+
+    /// `/api/graph.svg?id_prefix=P`: the live network as `semskill graph --svg` draws it, its
+    /// ids prefixed with P (none by default). Each drawing the page inlines asks for its own, so
+    /// that every arrowhead's `url(#…)` finds its own drawing's marker.
+    fn live_graph(&self, query: &str) -> Reply {
+        let prefix = match query_value(query, "id_prefix") {
+            None => String::new(),
+            Some(Ok(p)) if is_id_prefix(&p) => p,
+            Some(Ok(p)) => {
+                let allowed = format!("at most {MAX_ID_PREFIX} ASCII letters, digits, `-` and `_`");
+                return Reply::error(400, format!("id_prefix={p}: {allowed}"));
+            }
+            Some(Err(e)) => return Reply::error(400, e),
+        };
+        match &self.lock().session {
+            Some(s) => Reply {
+                status: 200,
+                content_type: "image/svg+xml",
+                body: semnet::svg::to_svg_with_id_prefix(
+                    &s.snapshot(),
+                    &self.cell.header().classes,
+                    &prefix,
+                )
+                .into_bytes(),
+            },
+            None => Reply::error(409, "teaching is unavailable: no live network"),
         }
     }
 
@@ -713,6 +730,16 @@ fn content_type(path: &str) -> &'static str {
         Some("html") => "text/html; charset=utf-8",
         _ => "text/plain; charset=utf-8",
     }
+}
+
+/// The longest `id_prefix` of `/api/graph.svg`.
+const MAX_ID_PREFIX: usize = 32;
+
+/// A prefix that keeps an SVG id valid and `url(#…)` unquoted: ASCII letters, digits, `-`, `_`.
+fn is_id_prefix(p: &str) -> bool {
+    p.len() <= MAX_ID_PREFIX
+        && p.bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
 }
 
 /// The decoded value of `key` in a query string.

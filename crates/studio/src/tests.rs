@@ -44,6 +44,41 @@ fn requests_map_to_replies_and_paths_stay_in_the_folder() {
 }
 
 #[test]
+fn the_live_graph_has_the_ids_the_page_asks_for() {
+    let root = tempfile::tempdir().unwrap();
+    let s = studio(root.path());
+    let svg = |url: &str| {
+        let reply = s.handle("GET", url, b"");
+        (
+            reply.status,
+            String::from_utf8_lossy(&reply.body).into_owned(),
+        )
+    };
+    let (status, plain) = svg("/api/graph.svg");
+    assert_eq!(status, 200, "{plain}");
+    assert!(plain.contains("<marker id=\"arrow\""), "{plain}");
+    let (status, live) = svg("/api/graph.svg?id_prefix=live-");
+    assert_eq!(status, 200, "{live}");
+    assert!(live.contains("<marker id=\"live-arrow\""), "{live}");
+    assert!(
+        !live.contains("\"arrow\"") && !live.contains("url(#arrow)"),
+        "{live}"
+    );
+    assert_eq!(live.replace("live-arrow", "arrow"), plain);
+    // Only what keeps an id valid and url(#…) unquoted.
+    for bad in [
+        "a%20b",
+        "a(b)",
+        "%22",
+        &"x".repeat(MAX_ID_PREFIX + 1),
+        "%zz",
+    ] {
+        let (status, reply) = svg(&format!("/api/graph.svg?id_prefix={bad}"));
+        assert_eq!(status, 400, "{bad}: {reply}");
+    }
+}
+
+#[test]
 fn decoding_refuses_malformed_escapes() {
     assert_eq!(percent_decode("a%20b").unwrap(), "a b");
     assert!(percent_decode("%").is_err());

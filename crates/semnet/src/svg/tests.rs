@@ -236,3 +236,33 @@ fn a_cylinder_is_drawn_as_one_and_a_tray_as_an_open_box_around_its_parts() {
     let plain = to_svg(&s);
     assert!(!plain.contains("cylinder\" data-id") && plain.contains("container-walls"));
 }
+
+#[test]
+fn an_id_prefix_renames_every_id_and_its_references_and_nothing_else() {
+    let plain = to_svg(&cell());
+    let prefixed = to_svg_with_id_prefix(&cell(), &BTreeMap::new(), "live-");
+    let doc = roxmltree::Document::parse(&prefixed).expect("XML");
+    let ids: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.attribute("id"))
+        .collect();
+    assert_eq!(ids, ["live-arrow"], "{prefixed}");
+    // Every arc's arrowhead names the drawing's own marker.
+    let ends: Vec<&str> = doc
+        .descendants()
+        .filter_map(|n| n.attribute("marker-end"))
+        .collect();
+    assert_eq!(ends, ["url(#live-arrow)"; 3], "{prefixed}");
+    // Apart from the ids, the bytes of the unprefixed drawing.
+    assert_eq!(
+        prefixed
+            .replace("id=\"live-arrow\"", "id=\"arrow\"")
+            .replace("url(#live-arrow)", "url(#arrow)"),
+        plain
+    );
+    assert_eq!(to_svg_with_id_prefix(&cell(), &BTreeMap::new(), ""), plain);
+    // A prefix that would break out of the attribute is escaped.
+    let hostile = to_svg_with_id_prefix(&cell(), &BTreeMap::new(), "\"><x");
+    assert!(hostile.contains("id=\"&quot;&gt;&lt;xarrow\""), "{hostile}");
+    roxmltree::Document::parse(&hostile).expect("still XML");
+}
