@@ -1032,8 +1032,9 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         "the reset cube was never seen back on spot a",
     );
 
-    // Delete `place` with its button and undo `unstack` with the key: gone from the page and the
-    // library, and still gone when the studio is started again on the folder.
+    // Delete `place` with its button and undo `unstack` with the undo button (then `stack` with
+    // the key): gone from the page and the library, and still gone when the studio is started
+    // again on the folder.
     browser.click("#nav-teach");
     browser.click("#skill-place .delete");
     let deadline = Instant::now() + Duration::from_secs(120);
@@ -1043,16 +1044,30 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
     }
     let text = std::fs::read_to_string(dir.join("domain.pddl")).unwrap();
     assert!(!text.contains("(:action place\n"), "{text}");
-    // Undo with its key: the skill learned last (unstack) goes too.
-    t.press("u");
+    // Undo with its on-screen button: the skill learned last (unstack) goes too.
+    browser.click("#undo");
     wait_for(
         &browser,
         "return document.querySelector('#skill-unstack') === null && document.getElementById('status').textContent === 'deleted `unstack`';",
-        "undo did not delete unstack",
+        "the undo button did not delete unstack",
     );
     let text = std::fs::read_to_string(dir.join("domain.pddl")).unwrap();
     assert!(!text.contains("(:action unstack\n"), "{text}");
+    assert!(
+        text.contains("(:action stack\n"),
+        "one undo, one skill: {text}"
+    );
     the_task_pages_other_sources_and_no_plan(&browser);
+    // Undo with its key (u): now the last kept skill (stack) goes.
+    browser.click("#nav-teach");
+    t.press("u");
+    wait_for(
+        &browser,
+        "return document.querySelector('#skill-stack') === null && document.getElementById('status').textContent === 'deleted `stack`';",
+        "the u key did not undo stack",
+    );
+    let text = std::fs::read_to_string(dir.join("domain.pddl")).unwrap();
+    assert!(!text.contains("(:action stack\n"), "{text}");
     drop(browser);
     drop(server);
     let (_again, addr) = serve(&dir, &[]);
@@ -1064,7 +1079,7 @@ fn a_person_teaches_pick_place_stack_unstack_in_headless_chromium() {
         .iter()
         .filter_map(|s| s["name"].as_str())
         .collect();
-    assert_eq!(names, ["pick", "stack"], "{state}");
+    assert_eq!(names, ["pick"], "{state}");
 }
 
 /// A teacher over HTTP, each move one jog to the target (the teach page's requests).
