@@ -3,7 +3,8 @@
 //! simulated cell with every step's effects checked; no plan explained in the CLI's words;
 //! bad requests refused with the field named; the task program byte-identical to `semskill
 //! program`'s for the same files; `--target urscript` learning what `learn --target urscript`
-//! learns.
+//! learns; and in a headless Chromium, a run whose stack does not stack shown red at that
+//! step, with the effect not observed, and no later step passed.
 
 mod common;
 
@@ -11,7 +12,7 @@ use serde_json::{json, Value};
 use std::net::SocketAddr;
 use std::path::Path;
 
-use common::browser::{serve as serve_with, Running};
+use common::browser::{serve as serve_with, wait_for, Browser, Running};
 
 /// A workspace whose teach recording is the paper-cell example's demonstrations.
 fn taught_folder() -> tempfile::TempDir {
@@ -407,4 +408,170 @@ fn a_run_is_streamed_step_by_step_and_ends_as_the_synchronous_run() {
     );
     let (status, bad) = http(addr, "GET", "/api/task/progress?since=x", b"");
     assert_eq!(status, 400, "{bad}");
+}
+
+/// How far the stack demonstration's waypoints are moved along world x: beyond the lower
+/// cube's half width plus the held one's (25 + 25 mm) and off spot_b's 80 mm square, so the
+/// released cube lands on the table beside the stack.
+const STACK_SHIFT_M: f64 = 0.08;
+
+/// A workspace whose teach recording is the example demonstrations with the stack
+/// demonstration's waypoints (the poses the robot replays) moved [`STACK_SHIFT_M`] along x, as
+/// a waypoint button that recorded the wrong pose would leave them. The camera's frames are as
+/// they were: it saw the cube stacked, so `stack` is learned with its usual effects, but its
+/// program releases the cube beside the lower one. The `start` line of that demonstration is
+/// returned.
+fn folder_with_a_stack_that_misses() -> (tempfile::TempDir, usize) {
+    let text =
+        std::fs::read_to_string(common::root().join("examples/paper-cell/demonstrations.jsonl"))
+            .unwrap();
+    let (mut starts, mut moved, mut stack_start) = (0, 0, 0);
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let mut frame: Value = serde_json::from_str(line).unwrap();
+        match frame["event"].as_str() {
+            Some("start") => {
+                starts += 1;
+                if starts == 2 {
+                    stack_start = i + 1;
+                }
+            }
+            // The second demonstration (pick, stack, unstack, place) is the stack.
+            Some("waypoint") if starts == 2 => {
+                let x = &mut frame["gripper"]["pose"]["p"][0];
+                *x = json!(x.as_f64().unwrap() + STACK_SHIFT_M);
+                moved += 1;
+                out.push_str(&frame.to_string());
+                out.push('\n');
+                continue;
+            }
+            _ => {}
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    assert_eq!(moved, 3, "the stack demonstration's three waypoints");
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("teach.jsonl"), out).unwrap();
+    (dir, stack_start)
+}
+
+/// The task page in a browser, on a library whose `stack` misses its lower cube: the goal (the
+/// yellow cube on the red, the green on the yellow) set in the goal table, planned and run. The
+/// pick passes, the stack is shown red with the effect that was not observed, and the later
+/// steps are never shown passed (nor run) while the run streams, and end grey.
+#[test]
+fn a_step_whose_effect_is_not_observed_is_shown_red_and_nothing_after_it_passes() {
+    let (dir, stack_start) = folder_with_a_stack_that_misses();
+    let (_server, addr) = serve(dir.path());
+    // What the run is made to fail against is a skill learned as usual, not a broken library.
+    let (_, state) = http(addr, "GET", "/api/state", b"");
+    let stack = state["learned"]["skills"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|s| s["name"] == "stack")
+        .unwrap_or_else(|| panic!("stack is learned: {state}"))
+        .clone();
+    assert!(
+        stack["first_line"].as_u64().unwrap() as usize >= stack_start,
+        "learned from the moved demonstration: {stack}"
+    );
+    assert!(
+        stack["add"].to_string().contains("is_stacked_on"),
+        "{stack}"
+    );
+
+    let browser = Browser::start();
+    browser.open(
+        &format!("http://{addr}/#task"),
+        "window.studioTask && window.studioTask.cell && document.querySelector('#goal-cube_green option[value=\"cube_yellow\"]')",
+    );
+    browser.click("#goal-cube_yellow option[value=\"cube_red\"]");
+    browser.click("#goal-cube_green option[value=\"cube_yellow\"]");
+    let goal = browser.script("return window.studioTask.arr.goal;");
+    assert_eq!(
+        goal,
+        json!({ "cube_yellow": "cube_red", "cube_red": "spot_b", "cube_green": "cube_yellow" }),
+        "the goal table set the goal"
+    );
+    // Every state of the step list the page shows while it runs, as it changes.
+    browser.script(
+        "window.seenSteps = []; new MutationObserver(() => window.seenSteps.push([...document.querySelectorAll('#task-steps li')].map((li) => li.className))).observe(document.getElementById('task-steps'), { subtree: true, childList: true, attributes: true, attributeFilter: ['class'] });",
+    );
+    browser.click("#task-run");
+    wait_for(
+        &browser,
+        "const t = window.studioTask; return !t.busy && !!t.ran && t.ran.checks !== undefined;",
+        "the run never ended",
+    );
+    browser.screenshot("task-failed.png");
+    let steps = browser.script(
+        "return [...document.querySelectorAll('#task-steps li')].map((li) => { const s = getComputedStyle(li); return [li.textContent, li.className, s.backgroundColor, s.color]; });",
+    );
+    let steps = steps.as_array().unwrap();
+    let column = |i: usize| -> Vec<&str> { steps.iter().map(|s| s[i].as_str().unwrap()).collect() };
+    assert_eq!(
+        column(0),
+        [
+            "(pick gripper_ cube_yellow spot_a)",
+            "(stack gripper_ cube_yellow cube_red)",
+            "(pick gripper_ cube_green spot_c)",
+            "(stack gripper_ cube_green cube_yellow)"
+        ],
+        "the plan"
+    );
+    assert_eq!(column(1), ["ok", "failed", "not_run", "not_run"]);
+    // Green, red, then grey text on no colour (the page's style).
+    assert_eq!(
+        column(2),
+        [
+            "rgb(204, 255, 204)",
+            "rgb(255, 204, 204)",
+            "rgba(0, 0, 0, 0)",
+            "rgba(0, 0, 0, 0)"
+        ]
+    );
+    assert_eq!(column(3)[2..], ["rgb(136, 136, 136)"; 2]);
+    let outcome = browser.script("return document.getElementById('task-outcome').textContent;");
+    assert_eq!(
+        outcome.as_str().unwrap(),
+        "stopped: step 2 (stack gripper_ cube_yellow cube_red): expected (is_stacked_on cube_yellow cube_red), not observed",
+        "the page names the effect not observed"
+    );
+
+    let seen = browser.script("return window.seenSteps;");
+    let seen: Vec<Vec<&str>> = seen
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            s.as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c.as_str().unwrap())
+                .collect()
+        })
+        .collect();
+    // Streamed: the pick shown passed while the stack was still running (so the observer saw
+    // the run as it went, not only its end).
+    assert!(
+        seen.iter()
+            .any(|s| s.len() == 4 && s[0] == "ok" && s[1] == "running"),
+        "{seen:?}"
+    );
+    for s in &seen {
+        assert!(
+            s.iter().skip(1).all(|c| *c != "ok"),
+            "a step after the pick shown passed: {seen:?}"
+        );
+        assert!(
+            s.iter()
+                .skip(2)
+                .all(|c| matches!(*c, "planned" | "not_run")),
+            "a step after the failed one shown run: {seen:?}"
+        );
+    }
+    let severe = browser.severe_console_messages();
+    assert!(severe.is_empty(), "JavaScript console errors: {severe:#?}");
 }
