@@ -71,17 +71,23 @@ impl Csr {
     }
 }
 
-/// A monotone priority queue of facts by integer key, popping the least (key, fact) first,
-/// exactly as a binary heap of (key, fact) would (so that supporters, cuts and the heuristic's
-/// values do not depend on the queue): one small heap of facts per key below `BUCKETS`, a
-/// binary heap of (key, fact) above.
+/// A monotone priority queue of facts by integer key, popping the least key first and, among
+/// equal keys, the greatest fact first (so that supporters, cuts and the heuristic's values
+/// do not depend on the order of pushes): one small heap of facts per key below `BUCKETS`, a
+/// binary heap of (key, Reverse(fact)) above.
+///
+/// The fact order is LM-cut's tie-breaking: an operator's supporter is the precondition
+/// popped last, so among preconditions of equal h_max the lowest fact id. Measured against
+/// the highest (release build, A* expansions): elevators p03 4,457 against 4,868, scanalyzer
+/// p03 14,257 against 16,138, pegsol p03 2,829 against 5,902, floortile p01 1,590 against
+/// 1,626, pegsol p02 157,995 against 156,075 (docs/benchmarks.md, "Fifth round").
 struct BucketQueue {
-    buckets: Vec<BinaryHeap<Reverse<u32>>>,
+    buckets: Vec<BinaryHeap<u32>>,
     /// Lowest bucket that may be non-empty.
     cursor: usize,
     /// Entries in `buckets`.
     len: usize,
-    overflow: BinaryHeap<Reverse<(u32, u32)>>,
+    overflow: BinaryHeap<Reverse<(u32, Reverse<u32>)>>,
 }
 
 /// Keys below this go to a bucket; h_max values of real tasks are far smaller.
@@ -100,14 +106,14 @@ impl BucketQueue {
     #[inline]
     fn push(&mut self, key: u32, fact: u32) {
         if key >= BUCKETS {
-            self.overflow.push(Reverse((key, fact)));
+            self.overflow.push(Reverse((key, Reverse(fact))));
             return;
         }
         let k = key as usize;
         if k >= self.buckets.len() {
             self.buckets.resize_with(k + 1, BinaryHeap::new);
         }
-        self.buckets[k].push(Reverse(fact));
+        self.buckets[k].push(fact);
         self.len += 1;
         self.cursor = self.cursor.min(k);
     }
@@ -118,11 +124,11 @@ impl BucketQueue {
             while self.buckets[self.cursor].is_empty() {
                 self.cursor += 1;
             }
-            let Reverse(f) = self.buckets[self.cursor].pop()?;
+            let f = self.buckets[self.cursor].pop()?;
             self.len -= 1;
             return Some((self.cursor as u32, f));
         }
-        self.overflow.pop().map(|Reverse(e)| e)
+        self.overflow.pop().map(|Reverse((k, Reverse(f)))| (k, f))
     }
 
     fn clear(&mut self) {
