@@ -233,18 +233,21 @@ impl<'t> RelaxedHeuristic<'t> {
         if goals_left == 0 {
             return true;
         }
-        // Buckets are processed in insertion (FIFO) order. A free operator (an axiom, or one
-        // of cost 0 under `with_operator_costs`) pushes into the bucket being read, which is
-        // read by index, so what it adds is still taken in this pass.
+        // Each bucket is a stack: the fact reached last is explored first (Fast Downward's
+        // bucket queue does the same). Costs do not depend on it, but best supporters, and
+        // so h_FF's relaxed plans and preferred operators, do: the last-in order keeps a
+        // relaxed plan on the chain it is building. Against first-in (release build,
+        // lama-first's expansions): parking 59, 137 and 390 against 4,608, 10,329 and
+        // 18,694; barman about 3x fewer; depot p03 3,272 against 174 and pegsol p02 1.7x
+        // more (docs/benchmarks.md, "Fifth round"). A free operator (an axiom, or one of
+        // cost 0 under `with_operator_costs`) pushes onto the bucket being read, to be
+        // popped next.
         let mut cur = 0usize;
-        let mut pos = 0usize;
         while cur < self.buckets.len() {
-            let Some(&f) = self.buckets[cur].get(pos) else {
+            let Some(f) = self.buckets[cur].pop() else {
                 cur += 1;
-                pos = 0;
                 continue;
             };
-            pos += 1;
             let c = cur as u32;
             if c > self.fact_cost[f.index()] {
                 continue;
