@@ -1,16 +1,17 @@
 //! End-to-end test of the studio's network timeline through the real binary: the hysteresis
 //! band of each candidate (between its thresholds, dwelling) beside the bars of what the
 //! network believed, for a recording where one cube hovers in the band and then lands, and
-//! another hovers in it and never becomes true.
+//! another hovers in it and never becomes true; and in a headless Chromium, a scrub's reply
+//! that comes back after *live* was clicked left undrawn.
 
 mod common;
 
-use serde_json::Value;
+use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::net::SocketAddr;
 use std::path::Path;
 
-use common::browser::Running;
+use common::browser::{wait_for, Browser, Running};
 
 fn serve(dir: &Path) -> (Running, SocketAddr) {
     common::browser::serve(dir, &[])
@@ -132,4 +133,63 @@ fn the_timeline_carries_each_candidates_hysteresis_band() {
     assert!(bar("(is_occupying_spot c2 spot_c)").is_none());
     // Only the two hovering candidates stand in a band.
     assert_eq!(timeline["bands"].as_array().unwrap().len(), 2, "{timeline}");
+}
+
+/// The network page scrubbed, then *live* clicked before the frame's reply came back: when it
+/// comes, the live view stays (readout, drawing, the frame shown). The reply is held in the
+/// page, by the test wrapping the page's `fetch` for `/api/frame`, so the server is as it ships.
+#[test]
+fn a_scrub_reply_that_comes_after_live_was_clicked_is_dropped() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("hover.jsonl"), hover_recording()).unwrap();
+    let (_server, addr) = serve(dir.path());
+    let browser = Browser::start();
+    browser.open(
+        &format!("http://{addr}/#network"),
+        "window.studioNetwork && window.studioNetwork.shown === 0 && document.querySelector('#net-graph svg')",
+    );
+    // From now on each frame reply waits for late.release(); late.done is set one task after
+    // the page read the reply, when the page's code after that read has run.
+    browser.script(
+        "const real = window.fetch; window.late = { held: 0, done: false };
+         window.fetch = async (url, options) => {
+           if (!String(url).startsWith('/api/frame')) return real(url, options);
+           window.late.held += 1;
+           await new Promise((resolve) => { window.late.release = resolve; });
+           const reply = await real(url, options), read = reply.json.bind(reply);
+           reply.json = () => read().then((v) => { setTimeout(() => { window.late.done = true; }, 0); return v; });
+           return reply;
+         };",
+    );
+    browser.script(
+        "const s = document.getElementById('scrub'); s.value = '60'; s.dispatchEvent(new Event('input'));",
+    );
+    wait_for(
+        &browser,
+        "return window.late.held === 1;",
+        "the scrub never asked for its frame",
+    );
+    browser.click("#net-live");
+    let live = "!!document.querySelector('#net-graph svg [id^=\"net-live-\"]')";
+    wait_for(
+        &browser,
+        &format!("return document.getElementById('net-readout').textContent === 'live' && {live};"),
+        "the live view never showed",
+    );
+    browser.script("window.late.release();");
+    wait_for(
+        &browser,
+        "return window.late.done;",
+        "the held frame reply was never read",
+    );
+    let shown = browser.script(&format!(
+        "const n = window.studioNetwork; return {{ readout: document.getElementById('net-readout').textContent, live: n.live, shown: n.shown, drawing: {live} }};"
+    ));
+    assert_eq!(
+        shown,
+        json!({ "readout": "live", "live": true, "shown": 0, "drawing": true }),
+        "the late frame drawn over the live view"
+    );
+    let severe = browser.severe_console_messages();
+    assert!(severe.is_empty(), "JavaScript console errors: {severe:#?}");
 }

@@ -143,6 +143,9 @@ function showLive() {
 }
 studio.afterRender = showLive;
 document.getElementById("net-live").addEventListener("click", () => {
+  // A scrub's reply still on its way is dropped when it comes (scrubTo draws only the last
+  // asked): it would draw its frame over the live view.
+  net.asked += 1;
   net.live = true;
   net.liveFor = -1;
   // The triplets the page has not seen change since the last fetch: fetched again.
