@@ -113,6 +113,10 @@ pub struct Execution {
     /// `None` when the objects do not form an arrangement (a cube toppled off the spots).
     /// Never used to decide the outcome.
     pub true_arrangement: Option<Arrangement>,
+    /// Ground truth at the end: every object's id and `world_from_object`, in configuration
+    /// order, for showing where the run left the cell (the camera may not see a cube at its
+    /// end). Never used to decide the outcome.
+    pub true_poses: Vec<(String, geom::Pose)>,
     /// The executed task program's files in the run's target language (`program` is the
     /// first one's text).
     pub code: robotcode::Code,
@@ -492,6 +496,12 @@ pub fn execute_plan_observed(
         sim_time_s: robot.time_s() - t0,
         final_snapshot,
         true_arrangement: robot.world().arrangement().ok(),
+        true_poses: robot
+            .world()
+            .object_poses()
+            .into_iter()
+            .map(|(id, _, pose)| (id, pose))
+            .collect(),
         code,
         recording: kept.map(|frames| (robot.header().clone(), frames)),
         step_starts,

@@ -4,7 +4,8 @@
 //! bad requests refused with the field named; the task program byte-identical to `semskill
 //! program`'s for the same files; `--target urscript` learning what `learn --target urscript`
 //! learns; and in a headless Chromium, a run whose stack does not stack shown red at that
-//! step, with the effect not observed, and no later step passed.
+//! step, with the effect not observed, no later step passed, and the view left on the cube
+//! where the run left it, not on the goal.
 
 mod common;
 
@@ -459,7 +460,9 @@ fn folder_with_a_stack_that_misses() -> (tempfile::TempDir, usize) {
 /// The task page in a browser, on a library whose `stack` misses its lower cube: the goal (the
 /// yellow cube on the red, the green on the yellow) set in the goal table, planned and run. The
 /// pick passes, the stack is shown red with the effect that was not observed, and the later
-/// steps are never shown passed (nor run) while the run streams, and end grey.
+/// steps are never shown passed (nor run) while the run streams, and grey from the moment the
+/// stack is shown failed. The view then shows the cell as the run left it (the yellow cube on
+/// the table beside the red, the simulator's end state), and the goal again at a click.
 #[test]
 fn a_step_whose_effect_is_not_observed_is_shown_red_and_nothing_after_it_passes() {
     let (dir, stack_start) = folder_with_a_stack_that_misses();
@@ -560,6 +563,10 @@ fn a_step_whose_effect_is_not_observed_is_shown_red_and_nothing_after_it_passes(
             .any(|s| s.len() == 4 && s[0] == "ok" && s[1] == "running"),
         "{seen:?}"
     );
+    assert!(
+        seen.iter().any(|s| s.len() == 4 && s[1] == "failed"),
+        "the stack never shown failed: {seen:?}"
+    );
     for s in &seen {
         assert!(
             s.iter().skip(1).all(|c| *c != "ok"),
@@ -571,7 +578,78 @@ fn a_step_whose_effect_is_not_observed_is_shown_red_and_nothing_after_it_passes(
                 .all(|c| matches!(*c, "planned" | "not_run")),
             "a step after the failed one shown run: {seen:?}"
         );
+        // Grey as soon as the failure is shown, in the stream as after it.
+        if s.len() == 4 && s[1] == "failed" {
+            assert_eq!(s[2..], ["not_run"; 2], "{seen:?}");
+        }
     }
+
+    // The view after the run: the cell as the run left it, where the camera last saw it.
+    let shown = |what: &str| -> Value {
+        browser.script(&format!(
+            "const t = window.studioTask, at = (id) => t.view.state.objects.find((o) => o.id === id).p; return {{ editing: document.getElementById('task-editing').textContent, yellow: at('cube_yellow'), red: at('cube_red'), green: at('cube_green'), table: t.cell.table.surface_z_m, spot_c: t.cell.spots.find((s) => s.id === 'spot_c').pose.p, {what} }};"
+        ))
+    };
+    let coordinate = |v: &Value, i: usize| v[i].as_f64().unwrap();
+    let after = shown("last: t.ran.end.objects");
+    let (yellow, red, green, table) = (
+        &after["yellow"],
+        &after["red"],
+        &after["green"],
+        after["table"].as_f64().unwrap(),
+    );
+    // Released STACK_SHIFT_M along x from the red cube (the camera, which lost the yellow cube
+    // under the parked gripper, last saw it on spot_a, before the pick).
+    assert!(
+        (coordinate(yellow, 0) - coordinate(red, 0) - STACK_SHIFT_M).abs() < 0.02
+            && (coordinate(yellow, 1) - coordinate(red, 1)).abs() < 0.02,
+        "the yellow cube shown beside the red, where the stack released it: {after}"
+    );
+    assert!(
+        (coordinate(yellow, 2) - table - 0.025).abs() < 0.01,
+        "the yellow cube shown on the table, not on the red: {after}"
+    );
+    assert!(
+        (coordinate(green, 0) - coordinate(&after["spot_c"], 0)).abs() < 0.02
+            && (coordinate(green, 1) - coordinate(&after["spot_c"], 1)).abs() < 0.02,
+        "the green cube, never picked, shown on spot_c: {after}"
+    );
+    assert!(
+        after["editing"]
+            .as_str()
+            .unwrap()
+            .starts_with("after the run"),
+        "labelled as the run's end: {after}"
+    );
+    for o in after["last"].as_array().unwrap() {
+        let id = o["id"].as_str().unwrap().trim_start_matches("cube_");
+        assert_eq!(
+            o["p"], after[id],
+            "drawn where the simulator has it: {after}"
+        );
+    }
+    // The goal a click away, for comparing: the yellow cube drawn on the red.
+    browser.click("#edit-goal");
+    let goal = shown("");
+    assert!(
+        goal["editing"]
+            .as_str()
+            .unwrap()
+            .starts_with("goal arrangement"),
+        "{goal}"
+    );
+    let (yellow, red) = (&goal["yellow"], &goal["red"]);
+    assert!(
+        (coordinate(yellow, 0) - coordinate(red, 0)).abs() < 1e-9
+            && (coordinate(yellow, 2) - coordinate(red, 2) - 0.05).abs() < 1e-6,
+        "the goal drawn: the yellow cube on the red: {goal}"
+    );
+    browser.click("#edit-after");
+    assert_eq!(
+        shown("")["yellow"],
+        after["yellow"],
+        "and the run's end again"
+    );
     let severe = browser.severe_console_messages();
     assert!(severe.is_empty(), "JavaScript console errors: {severe:#?}");
 }

@@ -2,14 +2,33 @@
 // another object), chosen in the tables, from a scene of the folder, from the teach cell as it is
 // now, or by dragging cubes in the view onto spots and onto each other; planned by the server
 // against the learned library, then run in the simulated cell: every step shown green (its
-// effects observed) or red (the first that were not). The program downloads as `semskill
-// program` writes it.
+// effects observed) or red (the first that were not), and the view left showing the cell as the
+// run left it (the goal a click away). The program downloads as `semskill program` writes it.
 "use strict";
 
-const task = { objects: [], spots: [], cell: null, arr: { init: {}, goal: {} }, editing: "goal", ran: null, made: null, dragged: null, over: null, busy: false, replaying: false };
+// `after`: where the last run left the cell's objects (a replay frame: the simulator's end state);
+// `showAfter`: the view shows it instead of the edited arrangement.
+const task = { objects: [], spots: [], cell: null, arr: { init: {}, goal: {} }, editing: "goal", ran: null, made: null, dragged: null, over: null, busy: false, replaying: false, after: null, showAfter: false };
 window.studioTask = task;
 const taskView = new CellView(document.getElementById("task-view"));
 taskView.showReach = false;
+task.view = taskView;
+
+// The view back on the edited arrangement: the radio of the one edited checked again.
+function showEdited() {
+  task.showAfter = false;
+  document.getElementById(`edit-${task.editing}`).checked = true;
+}
+
+// The view on the cell as the last run left it (`frame`: its last camera frame).
+function showAfterRun(frame) {
+  task.after = frame;
+  const radio = document.getElementById("edit-after");
+  radio.disabled = !frame;
+  task.showAfter = !!frame;
+  if (frame) radio.checked = true; else showEdited();
+  drawTaskView();
+}
 
 function arrangementRows(which) {
   return task.objects.filter((o) => task.arr[which][o]).map((object) => ({ object, on: task.arr[which][object] }));
@@ -22,6 +41,8 @@ function setArrangement(which, placements) {
 }
 
 function syncTables() {
+  // An arrangement changed: the view shows it, not the last run's end.
+  showEdited();
   for (const which of ["init", "goal"]) {
     for (const object of task.objects) {
       const select = document.getElementById(`${which}-${object}`);
@@ -36,7 +57,7 @@ function editor(which) {
   table.replaceChildren(...task.objects.map((object) => {
     const options = ["", ...task.spots, ...task.objects.filter((o) => o !== object)];
     const select = element("select", { id: `${which}-${object}` }, options.map((o) => element("option", { value: o }, [o || "—"])));
-    select.addEventListener("change", () => { task.arr[which][object] = select.value; drawTaskView(); });
+    select.addEventListener("change", () => { task.arr[which][object] = select.value; showEdited(); drawTaskView(); });
     return element("tr", {}, [element("td", {}, [object]), element("td", {}, ["on"]), element("td", {}, [select])]);
   }));
 }
@@ -77,6 +98,12 @@ function poses(arr) {
 
 function drawTaskView() {
   if (!task.cell) return;
+  if (task.showAfter && task.after) {
+    // Where the run left each object, not the goal it was after.
+    showReplayFrame(taskView, task.cell, task.after);
+    document.getElementById("task-editing").textContent = `after the run (t ${task.after.t.toFixed(1)} s): the cell as the run left it`;
+    return;
+  }
   const placed = poses(task.arr[task.editing]);
   taskView.cell = task.cell;
   taskView.state = { objects: Object.values(placed) };
@@ -144,7 +171,8 @@ task.screenOf = (id) => {
 
 taskView.dragHandler = {
   down(at) {
-    if (!task.cell) return false;
+    // The run's end is no arrangement to edit: a press there orbits.
+    if (!task.cell || task.showAfter) return false;
     const placed = Object.values(poses(task.arr[task.editing]));
     const hit = nearest(placed.map((o) => ({ id: o.id, screen: taskView.project([o.p[0], o.p[1], o.p[2] + o.size_m[2] / 2]) })), at, 30);
     if (!hit) return false;
@@ -217,8 +245,7 @@ async function askTask(what) {
 }
 
 // A run's camera frames played back in the view (10 per second of the run, at three times its
-// pace), the edited
-// arrangement drawn again at the end.
+// pace).
 function replay(frames) {
   task.replaying = true;
   return playReplay(taskView, task.cell, frames, (f) => {
@@ -234,6 +261,7 @@ async function runLive() {
   const body = { init: arrangementRows("init"), goal: arrangementRows("goal") };
   task.busy = true;
   task.ran = null;
+  showAfterRun(null);
   status("running the plan in the simulated cell…");
   try {
     const response = await fetch("/api/task/start", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
@@ -248,12 +276,13 @@ async function runLive() {
     steps.replaceChildren(...(started.steps || []).map((s) => element("li", { class: "planned" }, [s])));
     task.live = { id: started.id, checks: [] };
     const queue = [];
-    let ended = false;
+    let ended = false, lastFrame = null;
     task.replaying = true;
     const played = new Promise((resolve) => {
       const play = () => {
         const f = queue.shift();
         if (f) {
+          lastFrame = f;
           showReplayFrame(taskView, task.cell, f);
           document.getElementById("task-editing").textContent = `the run, t ${f.t.toFixed(1)} s`;
         }
@@ -268,14 +297,18 @@ async function runLive() {
       queue.push(...p.frames);
       next = p.next;
       task.live.checks = p.checks;
-      [...steps.children].forEach((li, i) => { li.className = p.checks[i] === "not_run" ? "planned" : p.checks[i]; });
+      // Not run yet is "planned" while the run may still get there; once a step failed (or
+      // the run ended) the steps after it never run: "not_run" at once, as after the run.
+      const over = !p.running || p.checks.includes("failed");
+      [...steps.children].forEach((li, i) => { li.className = p.checks[i] === "not_run" && !over ? "planned" : p.checks[i]; });
       if (!p.running) { last = p; break; }
       await new Promise((resolve) => setTimeout(resolve, 100));
     }
     ended = true;
     await played;
     task.replaying = false;
-    drawTaskView();
+    // The end as streamed; the reply's own last frame (below) when there is one.
+    showAfterRun(lastFrame);
     status("");
     showError(last.error);
     if (last.reply) await showTask(last.reply, "run", true);
@@ -290,8 +323,11 @@ async function showTask(reply, what, played) {
   if (reply.replay && !played) {
     document.getElementById("task-steps").replaceChildren(...(reply.steps || []).map((s) => element("li", { class: "planned" }, [s])));
     await replay(reply.replay);
-    drawTaskView();
   }
+  // The cell as the run left it: the simulator's end state (the camera may have lost a cube
+  // the run moved), else the run's last camera frame (the replay always ends with it).
+  const end = reply.end || (reply.replay && reply.replay[reply.replay.length - 1]);
+  if (end) showAfterRun(end);
   task.ran = reply;
   const steps = document.getElementById("task-steps");
   const checks = reply.checks || [];
@@ -311,7 +347,11 @@ for (const which of ["init", "goal"]) {
   document.getElementById(`${which}-from-scene`).addEventListener("click", () => fromServer(which, `/api/task/scene?path=${encodeURIComponent(document.getElementById(`${which}-scene`).value)}`));
 }
 for (const radio of document.querySelectorAll("input[name=task-edit]")) {
-  radio.addEventListener("change", () => { task.editing = radio.value; drawTaskView(); });
+  radio.addEventListener("change", () => {
+    if (radio.value === "after") task.showAfter = true;
+    else { task.editing = radio.value; task.showAfter = false; }
+    drawTaskView();
+  });
 }
 document.getElementById("task-plan").addEventListener("click", () => askTask("plan"));
 document.getElementById("task-run").addEventListener("click", () => runLive());

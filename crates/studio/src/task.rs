@@ -291,6 +291,21 @@ fn run_plan(
         .as_ref()
         .map_or(&[][..], |(_, frames)| frames.as_slice());
     reply["replay"] = replay(frames);
+    // The simulator's end state, shaped as a replay frame (the gripper as the last camera frame
+    // recorded it): the camera may have lost a cube the run moved (a release under the parked
+    // gripper), so its last frame can show that cube where it was before the run.
+    reply["end"] = frames.last().map_or(Value::Null, |last| {
+        let mut end = replay_frame(last, &BTreeMap::new());
+        end["objects"] = json!(execution
+            .true_poses
+            .iter()
+            .map(|(id, pose)| {
+                let (p, q) = geom::pq_from_pose(pose);
+                json!({ "id": id, "p": p, "q": q })
+            })
+            .collect::<Vec<_>>());
+        end
+    });
     reply["reached"] = json!(execution.reached());
     reply["failure"] = json!(failure.map(|f| f.message.clone()));
     reply["program"] = json!(execution.program);
