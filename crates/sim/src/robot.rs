@@ -267,9 +267,12 @@ impl Controller for SimRobot {
         index: u8,
         on: bool,
     ) -> Result<(), ControllerError> {
-        // Flange outputs 1…6, control box outputs 1…16.
-        let max = if tool { 6 } else { 16 };
-        if index == 0 || index > max {
+        // The simulated controller is a Doosan one: its flange and control-box outputs are
+        // those the DRL backend checks the wiring against.
+        let banks = &robotcode::drl::DRL_BANKS;
+        let range = if tool { &banks.tool } else { &banks.cabinet };
+        let max = *range.end();
+        if !range.contains(&index) {
             return Err(ControllerError::NoSuchOutput { tool, index, max });
         }
         let before = self.outputs.insert((tool, index), on);
