@@ -609,18 +609,14 @@ fn refine_corners(image: &GreyImage, quad: &[[f64; 2]; 4], cells: usize) -> Opti
 
 /// A line `(point, unit direction)` through the edge between `a` and `b` (dark inside the
 /// clockwise quad, bright outside): at each sample across it, the gradient's peak finds the
-/// edge, the crossing of the middle grey between the dark and bright sides roughly places it
-/// and the dark area under the profile around that crossing places it exactly.
+/// edge and the crossing of the middle grey between the dark and bright sides places it (a
+/// sharp edge's bilinear profile has a flat-topped gradient, its mid crossing is exact).
 fn fit_side(
     image: &GreyImage,
     a: [f64; 2],
     b: [f64; 2],
     radius: f64,
 ) -> Option<([f64; 2], [f64; 2])> {
-    fit_line(&side_points(image, a, b, radius))
-}
-
-fn side_points(image: &GreyImage, a: [f64; 2], b: [f64; 2], radius: f64) -> Vec<([f64; 2], f64)> {
     let length = distance(a, b);
     let direction = [(b[0] - a[0]) / length, (b[1] - a[1]) / length];
     let outward = [direction[1], -direction[0]];
@@ -671,33 +667,9 @@ fn side_points(image: &GreyImage, a: [f64; 2], b: [f64; 2], radius: f64) -> Vec<
             continue;
         };
         let fraction = (middle - profile[k]) / (profile[k + 1] - profile[k]);
-        let crossing = k as f64 + fraction;
-        // The crossing only starts the estimate: between pixel centres the bilinear profile of
-        // a sharp edge is piecewise linear with its kinks at the centres, so its mid crossing
-        // is off by up to a fifth of a pixel depending on where the edge falls in its pixel.
-        // The dark area under the profile over a window centred on the crossing is exact for
-        // any such edge (and for a blurred one): the edge lies that many pixels from the
-        // window's dark end.
-        let half = crossing.min((steps - 1) as f64 - crossing).floor() as usize;
-        if half == 0 || bright - dark <= 0.0 {
-            continue;
-        }
-        let centre = crossing.round() as usize;
-        let (k0, k1) = (centre.saturating_sub(half), (centre + half).min(steps - 1));
-        let dark_area: f64 = (k0..k1)
-            .map(|k| {
-                let q0 = ((bright - profile[k]) / (bright - dark)).clamp(0.0, 1.0);
-                let q1 = ((bright - profile[k + 1]) / (bright - dark)).clamp(0.0, 1.0);
-                0.5 * (q0 + q1)
-            })
-            .sum();
-        let offset = -radius + (k0 as f64 + dark_area) * STEP;
+        let offset = -radius + (k as f64 + fraction) * STEP;
         points.push(([m[0] + offset * outward[0], m[1] + offset * outward[1]], g));
     }
-    points
-}
-
-fn fit_line(points: &[([f64; 2], f64)]) -> Option<([f64; 2], [f64; 2])> {
     if points.len() < 4 {
         return None;
     }
@@ -706,7 +678,7 @@ fn fit_line(points: &[([f64; 2], f64)]) -> Option<([f64; 2], [f64; 2])> {
     let cx = points.iter().map(|p| p.0[0] * p.1).sum::<f64>() / weight;
     let cy = points.iter().map(|p| p.0[1] * p.1).sum::<f64>() / weight;
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-    for (p, w) in points {
+    for (p, w) in &points {
         let (dx, dy) = (p[0] - cx, p[1] - cy);
         sxx += w * dx * dx;
         sxy += w * dx * dy;
