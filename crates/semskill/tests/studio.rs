@@ -9,12 +9,12 @@
 
 mod common;
 
-use common::browser::{http, json_of, serve, wait_for, Browser};
+use common::browser::{http, json_of, serve, spawn_studio, wait_for, Browser};
 use serde_json::{json, Value};
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 fn post(addr: SocketAddr, action: &str, body: &Value) -> (u16, Value) {
@@ -226,26 +226,11 @@ fn every_endpoint_answers_and_refuses_what_it_must() {
 /// `semskill studio ARGS` run in `cwd`: its URL line, the state it answers, and all it wrote on
 /// stderr once ended.
 fn studio_in(cwd: &Path, args: &[&str]) -> (String, u16, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_semskill"))
-        .current_dir(cwd)
-        .arg("studio")
-        .args(args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the semskill binary runs");
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().expect("stdout"))
-        .read_line(&mut line)
-        .expect("the URL line");
-    let port: u16 = line
-        .rsplit(':')
-        .next()
-        .and_then(|rest| rest.split('/').next())
-        .and_then(|p| p.parse().ok())
-        .unwrap_or_else(|| panic!("no port in {line:?}"));
+    let args: Vec<&std::ffi::OsStr> = args.iter().map(std::ffi::OsStr::new).collect();
+    let (mut child, line, addr) = spawn_studio(Some(cwd), &args, Stdio::piped());
+    // Asked on the loopback whatever address it serves on (`--host` may be any).
     let (status, _) = http(
-        format!("127.0.0.1:{port}").parse().unwrap(),
+        format!("127.0.0.1:{}", addr.port()).parse().unwrap(),
         "GET",
         "/api/state",
         b"",

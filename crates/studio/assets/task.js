@@ -20,7 +20,8 @@ function showEdited() {
   document.getElementById(`edit-${task.editing}`).checked = true;
 }
 
-// The view on the cell as the last run left it (`frame`: its last camera frame).
+// The view on the cell as the last run left it (`frame`: a replay frame, the simulator's end
+// state or else the run's last camera frame).
 function showAfterRun(frame) {
   task.after = frame;
   const radio = document.getElementById("edit-after");

@@ -295,16 +295,15 @@ fn run_plan(
     // recorded it): the camera may have lost a cube the run moved (a release under the parked
     // gripper), so its last frame can show that cube where it was before the run.
     reply["end"] = frames.last().map_or(Value::Null, |last| {
-        let mut end = replay_frame(last, &BTreeMap::new());
-        end["objects"] = json!(execution
+        let truth = execution
             .true_poses
             .iter()
             .map(|(id, pose)| {
                 let (p, q) = geom::pq_from_pose(pose);
-                json!({ "id": id, "p": p, "q": q })
+                (id.clone(), (p, q))
             })
-            .collect::<Vec<_>>());
-        end
+            .collect();
+        replay_frame(last, &truth)
     });
     reply["reached"] = json!(execution.reached());
     reply["failure"] = json!(failure.map(|f| f.message.clone()));

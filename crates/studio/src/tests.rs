@@ -11,6 +11,16 @@ fn studio(dir: &std::path::Path) -> Studio {
     Studio::new(&config).expect("studio")
 }
 
+/// The reply has `status`; its body is shown when not.
+fn assert_status(reply: &Reply, status: u16) {
+    assert_eq!(
+        reply.status,
+        status,
+        "{}",
+        String::from_utf8_lossy(&reply.body)
+    );
+}
+
 #[test]
 fn requests_map_to_replies_and_paths_stay_in_the_folder() {
     let root = tempfile::tempdir().unwrap();
@@ -35,12 +45,7 @@ fn requests_map_to_replies_and_paths_stay_in_the_folder() {
     );
     assert_eq!(s.handle("POST", "/api/teach/fly", b"").status, 400);
     let reply = s.handle("POST", "/api/teach/jog", b"{\"dz\":-0.01}");
-    assert_eq!(
-        reply.status,
-        200,
-        "{}",
-        String::from_utf8_lossy(&reply.body)
-    );
+    assert_status(&reply, 200);
 }
 
 #[test]
@@ -101,12 +106,7 @@ fn the_study_endpoints_refuse_before_any_work() {
         b"[2, 1]",
     ] {
         let reply = s.handle("POST", "/api/study/start", body);
-        assert_eq!(
-            reply.status,
-            400,
-            "{}",
-            String::from_utf8_lossy(&reply.body)
-        );
+        assert_status(&reply, 400);
     }
     for teachers in [0, 9] {
         let reply = s.handle(
@@ -186,12 +186,7 @@ fn a_scene_with_a_part_in_a_tray_reads_as_the_arrangement_that_put_it_there() {
     std::fs::write(root.path().join("scene.jsonl"), text).expect("writes the scene");
     let s = kitting_studio(root.path());
     let reply = s.handle("GET", "/api/task/scene?path=scene.jsonl", b"");
-    assert_eq!(
-        reply.status,
-        200,
-        "{}",
-        String::from_utf8_lossy(&reply.body)
-    );
+    assert_status(&reply, 200);
     let got: Value = serde_json::from_slice(&reply.body).expect("json");
     assert_eq!(got["unplaced"], json!([]), "{got}");
     let mut read: Vec<(String, String)> = got["placements"]

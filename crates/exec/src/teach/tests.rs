@@ -57,26 +57,11 @@ fn a_pick_taught_by_hand_is_learned_as_learn_learns_its_recording() {
     assert!(view.nodes_of_interest.contains(&"cube_yellow".to_string()));
     // Π⁺, Π⁻, Π⁼ of the demonstration and the frame the decision tree chose for a pick.
     let has = |set: &[String], t: &str| set.iter().any(|x| x == t);
-    assert!(
-        has(&view.added, "(is_holding gripper cube_yellow)"),
-        "{:?}",
-        view.added
-    );
-    assert!(
-        has(&view.deleted, "(is_occupying_spot cube_yellow spot_a)"),
-        "{:?}",
-        view.deleted
-    );
-    assert!(
-        has(&view.deleted, "(is_gripper_empty gripper)"),
-        "{:?}",
-        view.deleted
-    );
-    assert!(
-        has(&view.invariant, "(is_occupying_spot cube_red spot_b)"),
-        "{:?}",
-        view.invariant
-    );
+    let must_have = |set: &[String], t: &str| assert!(has(set, t), "{t} not in {set:?}");
+    must_have(&view.added, "(is_holding gripper cube_yellow)");
+    must_have(&view.deleted, "(is_occupying_spot cube_yellow spot_a)");
+    must_have(&view.deleted, "(is_gripper_empty gripper)");
+    must_have(&view.invariant, "(is_occupying_spot cube_red spot_b)");
     assert!(!has(&view.invariant, "(is_holding gripper cube_yellow)"));
     assert_eq!(view.branch, "grasped");
     assert_eq!(view.frame_parameter.as_deref(), Some("x"));

@@ -23,25 +23,45 @@ impl Drop for Running {
 
 /// `semskill studio DIR --port 0`, and the address it printed.
 pub fn serve(dir: &Path, extra: &[&str]) -> (Running, SocketAddr) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_semskill"))
+    let mut args = vec![
+        dir.as_os_str(),
+        std::ffi::OsStr::new("--port"),
+        std::ffi::OsStr::new("0"),
+    ];
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
+    let (child, _, addr) = spawn_studio(None, &args, Stdio::inherit());
+    (Running(child), addr)
+}
+
+/// `semskill studio ARGS` (in `cwd`, if given, with its stderr to `stderr`): the process, the
+/// URL line it printed first and the address in that line.
+pub fn spawn_studio(
+    cwd: Option<&Path>,
+    args: &[&std::ffi::OsStr],
+    stderr: Stdio,
+) -> (Child, String, SocketAddr) {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_semskill"));
+    if let Some(cwd) = cwd {
+        command.current_dir(cwd);
+    }
+    let mut child = command
         .arg("studio")
-        .arg(dir)
-        .args(["--port", "0"])
-        .args(extra)
+        .args(args)
         .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
+        .stderr(stderr)
         .spawn()
         .expect("the semskill binary runs");
     let mut line = String::new();
     BufReader::new(child.stdout.take().expect("stdout"))
         .read_line(&mut line)
         .expect("the URL line");
-    let url = line
+    let addr = line
         .split("http://")
         .nth(1)
         .and_then(|rest| rest.split('/').next())
+        .and_then(|a| a.parse().ok())
         .unwrap_or_else(|| panic!("no URL in {line:?}"));
-    (Running(child), url.parse().expect("an address"))
+    (child, line, addr)
 }
 
 /// One HTTP/1.1 request on a fresh connection, the path sent exactly as given.
